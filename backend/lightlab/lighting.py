@@ -1,0 +1,219 @@
+"""The OpenGL 1.x lighting equation (section 2.14, as Mesa implements it), in numpy.
+
+    color = e_cm + a_cm * a_cs
+          + sum over enabled lights of att * spot * (ambient + diffuse + specular)
+    ambient  = a_cm * a_cl
+    diffuse  = (n . L)+ * d_cm * d_cl
+    specular = f * (n . h)+^s * s_cm * s_cl,   f = 1 where n . L > 0, else 0
+
+Each term is a function named as in the spec. The same functions light vertices (Gouraud) and
+pixels (the `per_fragment_lighting` extension): every array is `(n, k)` over n points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .scene.model import ColorMaterial, LightModel, Material, Scene
+from .transforms import Mat4, light_frame_matrix
+
+F64 = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class EyeLight:
+    """One enabled GL_LIGHTi, with position and spot direction already in eye coordinates.
+
+    position       : (4,) float64, M @ position at glLight time; w = 0 for a directional light
+    spot_direction : (3,) float64, unit(upper 3x3 of M @ spot_direction)
+    ambient, diffuse, specular : (4,) float64, a_cl, d_cl, s_cl
+    """
+
+    position: F64
+    spot_direction: F64
+    ambient: F64
+    diffuse: F64
+    specular: F64
+    constant_attenuation: float
+    linear_attenuation: float
+    quadratic_attenuation: float
+    spot_cutoff: float
+    spot_exponent: float
+
+    @property
+    def is_directional(self) -> bool:
+        return bool(self.position[3] == 0)
+
+
+def place_lights(scene: Scene, view: Mat4) -> list[EyeLight]:
+    """The enabled lights of `scene`, transformed by the modelview of their `frame`."""
+    placed = []
+    for light in scene.lights:
+        if not light.enabled:
+            continue
+        assert light.diffuse is not None and light.specular is not None  # filled in by the scene model
+        m = light_frame_matrix(light, view)
+        direction = m[:3, :3] @ np.asarray(light.spot_direction, dtype=np.float64)
+        placed.append(
+            EyeLight(
+                position=m @ np.asarray(light.position, dtype=np.float64),
+                spot_direction=direction / np.linalg.norm(direction),
+                ambient=np.asarray(light.ambient, dtype=np.float64),
+                diffuse=np.asarray(light.diffuse, dtype=np.float64),
+                specular=np.asarray(light.specular, dtype=np.float64),
+                constant_attenuation=light.constant_attenuation,
+                linear_attenuation=light.linear_attenuation,
+                quadratic_attenuation=light.quadratic_attenuation,
+                spot_cutoff=light.spot_cutoff,
+                spot_exponent=light.spot_exponent,
+            )
+        )
+    return placed
+
+
+@dataclass(frozen=True)
+class MaterialTerms:
+    """The material of one side at n points (color material already applied).
+
+    emission, ambient, diffuse, specular : (n, 4) float64 or (1, 4) float64 (broadcast)
+    """
+
+    emission: F64
+    ambient: F64
+    diffuse: F64
+    specular: F64
+    shininess: float
+
+
+def material_terms(
+    material: Material,
+    side: Literal["front", "back"],
+    color_material: ColorMaterial | None,
+    vertex_colors: F64,
+) -> MaterialTerms:
+    """e_cm, a_cm, d_cm, s_cm, s of `side`; glColorMaterial swaps in the vertex colors `(n, 4)`."""
+    m = material.side(side)
+    terms = {
+        "emission": np.asarray(m.emission, dtype=np.float64)[None, :],
+        "ambient": np.asarray(m.ambient, dtype=np.float64)[None, :],
+        "diffuse": np.asarray(m.diffuse, dtype=np.float64)[None, :],
+        "specular": np.asarray(m.specular, dtype=np.float64)[None, :],
+    }
+    if color_material is not None and color_material.face in (side, "front_and_back"):
+        tracked = ("ambient", "diffuse") if color_material.mode == "ambient_and_diffuse" else (color_material.mode,)
+        for name in tracked:
+            terms[name] = vertex_colors
+    return MaterialTerms(shininess=m.shininess, **terms)
+
+
+def _dot(a: F64, b: F64) -> F64:
+    """Row-wise dot product of (n, 3) arrays (b may be (3,)): (n,) float64."""
+    return np.einsum("...i,...i->...", a, b) if b.ndim == a.ndim else a @ b
+
+
+def _unit(v: F64) -> F64:
+    """Rows of `v` (n, 3) scaled to unit length; a zero row stays zero."""
+    length = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+
+
+def vertex_to_light(light: EyeLight, P: F64) -> tuple[F64, F64 | None]:
+    """L, the unit vector from each point to the light, `(n, 3)`, and the distance d `(n,)`
+    (None for a directional light, whose L is the unit vector along its xyz)."""
+    if light.is_directional:
+        L = _unit(light.position[None, :3])
+        return np.broadcast_to(L, P.shape), None
+    to_light = light.position[:3] / light.position[3] - P
+    d = np.linalg.norm(to_light, axis=-1)
+    return _unit(to_light), d
+
+
+def attenuation(light: EyeLight, d: F64 | None, n_points: int) -> F64:
+    """att = 1 / (kc + kl*d + kq*d^2) for a positional light, 1 for a directional one: (n,)."""
+    if d is None:
+        return np.ones(n_points)
+    return 1.0 / (light.constant_attenuation + light.linear_attenuation * d + light.quadratic_attenuation * d * d)
+
+
+def spot_effect(light: EyeLight, L: F64) -> F64:
+    """spot = 1 for cutoff 180; else t = dot(-L, spot_direction): 0 where t <= cos(cutoff), else
+    t^exponent. Directional lights have a spot effect too. (n,)
+
+    At t == cos(cutoff) exactly the spec says t^exponent but Mesa gives 0 (its SLT test is strict,
+    against cos(cutoff) rounded to float32); we follow Mesa, so cutoff 0 lights nothing.
+    """
+    if light.spot_cutoff == 180:
+        return np.ones(len(L))
+    t = _dot(-L, light.spot_direction)
+    cos_cutoff = float(np.float32(np.cos(np.radians(light.spot_cutoff))))
+    inside = t > cos_cutoff
+    return np.where(inside, np.power(np.maximum(t, 0.0), light.spot_exponent), 0.0)
+
+
+def half_vector(L: F64, P: F64, local_viewer: bool) -> F64:
+    """h = unit(L + (0,0,1)), or unit(L + unit(-P)) with a local viewer: (n, 3)."""
+    to_eye = _unit(-P) if local_viewer else np.array([0.0, 0.0, 1.0])
+    return _unit(L + to_eye)
+
+
+def ambient_term(mat: MaterialTerms, light: EyeLight) -> F64:
+    """a_cm * a_cl: (n, 3)."""
+    return mat.ambient[:, :3] * light.ambient[:3]
+
+
+def diffuse_term(n_dot_L: F64, mat: MaterialTerms, light: EyeLight) -> F64:
+    """(n . L)+ * d_cm * d_cl: (n, 3)."""
+    return np.maximum(n_dot_L, 0.0)[:, None] * mat.diffuse[:, :3] * light.diffuse[:3]
+
+
+def specular_term(n_dot_L: F64, n_dot_h: F64, mat: MaterialTerms, light: EyeLight) -> F64:
+    """f * (n . h)+^s * s_cm * s_cl, with f = (n . L > 0); for s = 0 the factor is f: (n, 3)."""
+    f = n_dot_L > 0
+    if mat.shininess == 0:
+        factor = f.astype(np.float64)  # never pow(0, 0)
+    else:
+        factor = np.where(f, np.power(np.maximum(n_dot_h, 0.0), mat.shininess), 0.0)
+    return factor[:, None] * mat.specular[:, :3] * light.specular[:3]
+
+
+def scene_color(mat: MaterialTerms, light_model: LightModel, n_points: int) -> F64:
+    """e_cm + a_cm * a_cs: (n, 3)."""
+    a_cs = np.asarray(light_model.ambient, dtype=np.float64)[:3]
+    return np.broadcast_to(mat.emission[:, :3] + mat.ambient[:, :3] * a_cs, (n_points, 3))
+
+
+def light_points(
+    P: F64,
+    n: F64,
+    mat: MaterialTerms,
+    lights: list[EyeLight],
+    light_model: LightModel,
+) -> tuple[F64, F64]:
+    """The lit color of n points, each channel clamped to [0, 1].
+
+    P : (n, 3) float64 eye positions; n : (n, 3) float64 eye normals (as the normalize mode left them)
+    Returns (primary (n, 4), secondary (n, 3)): with `separate_specular_color` the specular sum
+    is the secondary color; otherwise it is in the primary color and the secondary is 0.
+    """
+    count = len(P)
+    separate = light_model.color_control == "separate_specular_color"
+    primary = scene_color(mat, light_model, count).copy()
+    secondary = np.zeros((count, 3))
+    for light in lights:
+        L, d = vertex_to_light(light, P)
+        att_spot = attenuation(light, d, count) * spot_effect(light, L)
+        h = half_vector(L, P, light_model.local_viewer)
+        n_dot_L = _dot(n, L)
+        n_dot_h = _dot(n, h)
+        specular = specular_term(n_dot_L, n_dot_h, mat, light)
+        primary += att_spot[:, None] * (ambient_term(mat, light) + diffuse_term(n_dot_L, mat, light))
+        if separate:
+            secondary += att_spot[:, None] * specular
+        else:
+            primary += att_spot[:, None] * specular
+    alpha = np.broadcast_to(mat.diffuse[:, 3:4], (count, 1))
+    return np.clip(np.concatenate([primary, alpha], axis=1), 0.0, 1.0), np.clip(secondary, 0.0, 1.0)

@@ -1,0 +1,35 @@
+"""From a scene's mesh description to the `Mesh` the renderers draw."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..scene.model import AssetMesh, CubeMesh, InlineMesh, PlaneMesh, SphereMesh, TorusMesh
+from ..scene.validate import SceneError
+from . import primitives
+from .assets import DEFAULT_LIBRARY, AssetError, AssetLibrary
+from .mesh import Mesh
+
+MeshSpecType = SphereMesh | CubeMesh | PlaneMesh | TorusMesh | AssetMesh | InlineMesh
+
+
+def build_mesh(spec: MeshSpecType, assets: AssetLibrary = DEFAULT_LIBRARY, path: str = "mesh") -> Mesh:
+    """The vertices and triangles of one mesh description; `path` names it in errors."""
+    if isinstance(spec, SphereMesh):
+        return primitives.sphere(spec.radius, spec.slices, spec.stacks)
+    if isinstance(spec, CubeMesh):
+        return primitives.cube(spec.size)
+    if isinstance(spec, PlaneMesh):
+        return primitives.plane(spec.width, spec.depth, spec.nx, spec.nz)
+    if isinstance(spec, TorusMesh):
+        return primitives.torus(spec.major_radius, spec.minor_radius, spec.sides, spec.rings)
+    if isinstance(spec, AssetMesh):
+        try:
+            return assets.resolve(spec.asset)
+        except AssetError as exc:
+            raise SceneError(f"{path}.asset", str(exc)) from None
+    positions = np.array(spec.positions, dtype=np.float64).reshape(-1, 3)
+    normals = np.array(spec.normals, dtype=np.float64).reshape(-1, 3)
+    indices = np.array(spec.indices, dtype=np.int64).reshape(-1, 3)
+    colors = None if spec.colors is None else np.array(spec.colors, dtype=np.float64).reshape(-1, 4)
+    return Mesh(positions=positions, normals=normals, indices=indices, colors=colors)

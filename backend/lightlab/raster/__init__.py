@@ -1,0 +1,1 @@
+"""Rasterization: clipping, coverage with the fill rule, depth, interpolation."""

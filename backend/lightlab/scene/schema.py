@@ -1,0 +1,28 @@
+"""The JSON Schema of the scene format, generated from the pydantic models.
+
+The committed copy (`SCHEMA_PATH`) is what the frontend generates its TypeScript types from; a test
+fails when it is stale. Regenerate with `lightlab schema -o frontend/src/scene/scene.schema.json`.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from .model import Scene
+
+SCHEMA_PATH = Path(__file__).resolve().parents[3] / "frontend" / "src" / "scene" / "scene.schema.json"
+
+
+def scene_schema() -> dict[str, Any]:
+    """The JSON Schema (draft 2020-12) of one scene document."""
+    schema = Scene.model_json_schema(mode="validation")
+    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    schema["$id"] = "https://lightlab.invalid/scene-format/1"
+    schema["title"] = "LightlabScene"
+    return schema
+
+
+def schema_text() -> str:
+    return json.dumps(scene_schema(), indent=2, sort_keys=True) + "\n"

@@ -1,0 +1,177 @@
+"""Where a scene enters: parse JSON, validate it once, and name the first bad value by its path.
+
+Every error reads `path: what is wrong, and what is allowed`, for example
+`lights[2].spot_cutoff: must be in [0, 90] or exactly 180 (got 95)`. The same wording is used by
+the CLI, the service and (through the shared bad-scene vectors) the browser.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+from pydantic_core import ErrorDetails
+
+from .model import Scene
+
+# Discriminator tags pydantic puts into error locations; they are not part of the JSON path.
+_UNION_TAGS = {"sphere", "cube", "plane", "torus", "asset", "inline", "translate", "rotate", "scale",
+               "perspective", "ortho"}
+
+
+class SceneError(ValueError):
+    """A scene that is not valid: `path` names the bad value (`""` for the document itself)."""
+
+    def __init__(self, path: str, message: str) -> None:
+        super().__init__(f"{path}: {message}" if path else message)
+        self.path = path
+        self.message = message
+
+
+def format_path(loc: tuple[int | str, ...]) -> str:
+    """`('lights', 2, 'spot_cutoff')` -> `lights[2].spot_cutoff`, without pydantic's union tags."""
+    out = ""
+    for i, part in enumerate(loc):
+        if isinstance(part, int):
+            out += f"[{part}]"
+            continue
+        parent = loc[i - 1] if i > 0 else None
+        grandparent = loc[i - 2] if i > 1 else None
+        is_tag = part in _UNION_TAGS and (
+            parent in ("mesh", "camera") or (isinstance(parent, int) and grandparent == "transform")
+        )
+        if not is_tag:
+            out += f".{part}" if out else part
+    return out
+
+
+def _allowed_fields(loc: tuple[int | str, ...]) -> list[str] | None:
+    """The field names of the model that holds `loc[-1]`, for 'unknown field' messages."""
+    model: Any = Scene
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        if isinstance(model, type) and issubclass(model, BaseModel) and part in model.model_fields:
+            model = _model_of(model.model_fields[part].annotation)
+        else:
+            from . import model as m  # tags name the union member
+
+            model = {"sphere": m.SphereMesh, "cube": m.CubeMesh, "plane": m.PlaneMesh, "torus": m.TorusMesh,
+                     "asset": m.AssetMesh, "inline": m.InlineMesh, "perspective": m.PerspectiveCamera,
+                     "ortho": m.OrthoCamera, "translate": m.Translate, "rotate": m.Rotate,
+                     "scale": m.Scale}.get(str(part), model)
+        if model is None:
+            return None
+    if isinstance(model, type) and issubclass(model, BaseModel):
+        return list(model.model_fields)
+    return None
+
+
+def _model_of(annotation: Any) -> type[BaseModel] | None:
+    """The BaseModel inside `X`, `X | None` or `list[X]`."""
+    import typing
+
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _model_of(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _describe(err: ErrorDetails) -> tuple[tuple[int | str, ...], str]:
+    loc = tuple(err["loc"])
+    kind = err["type"]
+    ctx: dict[str, Any] = dict(err.get("ctx") or {})
+    if kind == "semantic":
+        sub = str(ctx["subpath"])
+        extra: tuple[int | str, ...] = ()
+        for piece in sub.replace("]", "").replace("[", ".").split("."):
+            extra += (int(piece),) if piece.isdigit() else (piece,)
+        return loc + extra, str(ctx["message"])
+    if kind == "missing":
+        return loc, "is required"
+    if kind == "extra_forbidden":
+        allowed = _allowed_fields(loc)
+        hint = f" (allowed: {', '.join(allowed)})" if allowed else ""
+        return loc, f"unknown field{hint}"
+    if kind == "finite_number":
+        return loc, "must be a finite number (NaN and Infinity are not allowed)"
+    if kind in ("float_type", "float_parsing"):
+        return loc, "must be a number"
+    if kind in ("int_type", "int_parsing", "int_from_float"):
+        return loc, "must be an integer"
+    if kind == "bool_type":
+        return loc, "must be true or false"
+    if kind == "string_type":
+        return loc, "must be a string"
+    if kind in ("model_type", "model_attributes_type", "dict_type"):
+        return loc, "must be an object"
+    if kind in ("list_type", "tuple_type"):
+        return loc, "must be an array"
+    if kind == "too_long":
+        what = "characters" if "string" in err["msg"] else "items"
+        return loc, f"must have at most {ctx.get('max_length')} {what}"
+    if kind == "too_short":
+        what = "characters" if "string" in err["msg"] else "items"
+        return loc, f"must have at least {ctx.get('min_length')} {what}"
+    if kind == "string_too_long":
+        return loc, f"must have at most {ctx.get('max_length')} characters"
+    if kind == "string_too_short":
+        return loc, f"must have at least {ctx.get('min_length')} characters"
+    if kind == "literal_error":
+        return loc, f"must be {ctx.get('expected', 'one of the allowed values')}"
+    if kind == "json_invalid":
+        return (), f"not valid JSON: {ctx.get('error', err['msg'])}"
+    return loc, err["msg"][0].lower() + err["msg"][1:]
+
+
+def _first_error(exc: ValidationError) -> SceneError:
+    err = exc.errors(include_url=False)[0]
+    loc, message = _describe(err)
+    if err["type"] == "missing" and loc and isinstance(loc[-1], int):
+        # a fixed-length array that is short reports its first missing item; say it as a length
+        return SceneError(format_path(loc[:-1]), f"is too short: item {loc[-1]} is missing")
+    return SceneError(format_path(loc), message)
+
+
+def parse_scene(data: str | bytes | dict[str, Any]) -> Scene:
+    """Validate a scene given as JSON text or as already-decoded JSON.
+
+    Raises `SceneError` naming the first bad value.
+    """
+    if isinstance(data, dict):
+        try:
+            text = json.dumps(data, allow_nan=True)
+        except (TypeError, ValueError) as exc:
+            raise SceneError("", f"not JSON data: {exc}") from exc
+    else:
+        text = data.decode("utf-8") if isinstance(data, bytes) else data
+    try:
+        raw = json.loads(text, parse_constant=lambda c: c)  # NaN stays visible, as a string, for pydantic
+    except json.JSONDecodeError as exc:
+        raise SceneError("", f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from exc
+    if not isinstance(raw, dict):
+        raise SceneError("", "a scene must be a JSON object")
+    if raw.get("format") != "lightlab-scene/1":
+        got = raw.get("format")
+        if got is None:
+            raise SceneError("format", 'is required and must be "lightlab-scene/1"')
+        raise SceneError("format", f'must be "lightlab-scene/1" (got {json.dumps(got)})')
+    try:
+        return Scene.model_validate_json(text)
+    except ValidationError as exc:
+        raise _first_error(exc) from None
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read and validate a scene file; a missing or unreadable file is a `SceneError` too."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise SceneError("", f"cannot read {p}: {exc.strerror}") from exc
+    return parse_scene(data)

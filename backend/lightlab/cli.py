@@ -1,0 +1,132 @@
+"""`lightlab`: render, validate and compare scenes, print the schema.
+
+Errors are one line on stderr (`lightlab: objects[0].mesh.radius: must be > 0 (got 0)`) with exit
+code 1, and no output file is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .compare import compare_maps, heatmap, png_bytes, read_png
+from .meshes import DEFAULT_LIBRARY
+from .renderers import RENDERERS, RendererUnavailable, render_image
+from .scene import SceneError, load_scene
+from .scene.schema import schema_text
+
+
+class CliError(Exception):
+    pass
+
+
+def _write(path: Path, data: bytes) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".partial")
+        tmp.write_bytes(data)
+        tmp.replace(path)
+    except OSError as exc:
+        raise CliError(f"cannot write {path}: {exc.strerror}") from None
+
+
+def _render(args: argparse.Namespace) -> int:
+    scene = load_scene(args.scene)
+    image = render_image(scene, args.renderer)
+    _write(args.output, png_bytes(image))
+    print(f"{args.output}: {scene.viewport.width}x{scene.viewport.height}, renderer {args.renderer}")
+    return 0
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from .meshes import build_mesh
+
+    scene = load_scene(args.scene)
+    triangles = sum(build_mesh(o.mesh, DEFAULT_LIBRARY, f"objects[{k}].mesh").triangle_count
+                    for k, o in enumerate(scene.objects))
+    print(f"{args.scene}: valid ({len(scene.lights)} lights, {len(scene.objects)} objects, {triangles} triangles)")
+    return 0
+
+
+def _schema(args: argparse.Namespace) -> int:
+    if args.output:
+        _write(args.output, schema_text().encode())
+    else:
+        sys.stdout.write(schema_text())
+    return 0
+
+
+def _read_image(path: Path) -> np.ndarray:
+    try:
+        return read_png(path.read_bytes())
+    except OSError as exc:
+        raise CliError(f"cannot read {path}: {exc.strerror or exc}") from None
+    except Exception as exc:  # PIL's many decode errors
+        raise CliError(f"{path}: not a readable image ({exc})") from None
+
+
+def _compare(args: argparse.Namespace) -> int:
+    a, b = _read_image(args.a), _read_image(args.b)
+    coverage = None
+    if args.scene is not None:
+        from .renderers.reference import render
+
+        coverage = render(load_scene(args.scene)).coverage_id()
+        if coverage.shape != a.shape[:2]:
+            raise CliError(f"{args.scene}: its viewport is {coverage.shape[1]}x{coverage.shape[0]}, "
+                           f"the images are {a.shape[1]}x{a.shape[0]}")
+    try:
+        result, maps = compare_maps(a, b, coverage)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    if args.heatmap is not None:
+        _write(args.heatmap, png_bytes(heatmap(a, maps)))
+    print(json.dumps(result.to_dict(), indent=2) if args.json else result.summary())
+    return 0 if result.agree else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="lightlab", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("render", help="draw a scene to a PNG")
+    p.add_argument("scene", type=Path)
+    p.add_argument("-o", "--output", type=Path, required=True)
+    p.add_argument("--renderer", choices=RENDERERS, default="reference")
+    p.set_defaults(run=_render)
+
+    p = sub.add_parser("validate", help="check a scene; exit 1 with the path of the first bad value")
+    p.add_argument("scene", type=Path)
+    p.set_defaults(run=_validate)
+
+    p = sub.add_parser("schema", help="print the scene format's JSON Schema")
+    p.add_argument("-o", "--output", type=Path)
+    p.set_defaults(run=_schema)
+
+    p = sub.add_parser("compare", help="compare two PNGs under the spec's rule; exit 1 when they disagree")
+    p.add_argument("a", type=Path, help="the reference image")
+    p.add_argument("b", type=Path)
+    p.add_argument("--scene", type=Path, help="the scene, for the reference's triangle-id buffer (the edge rule); "
+                   "without it every non-matching pixel counts as inside a triangle")
+    p.add_argument("--heatmap", type=Path, help="write the diff heatmap PNG here")
+    p.add_argument("--json", action="store_true", help="print the figures as JSON")
+    p.set_defaults(run=_compare)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        code: int = args.run(args)
+    except (SceneError, RendererUnavailable, CliError) as exc:
+        print(f"lightlab: {exc}", file=sys.stderr)
+        return 1
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

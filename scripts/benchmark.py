@@ -1,0 +1,80 @@
+"""Frame times of the renderers: a 512x512 frame of a lit sphere, warm, measured in one run.
+
+    .venv/bin/python scripts/benchmark.py [--triangles 16000 100000] [--repeat 5]
+
+For each size: `reference` and (where Mesa is available) `opengl`, each timed after one warm-up
+frame (context creation and first-draw shader compilation excluded), best and median of
+`--repeat` frames, and the ratio reference / opengl from the same run. Results go to stdout as a
+Markdown table for BENCHMARKS.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+from lightlab.meshes import DEFAULT_LIBRARY
+from lightlab.renderers import RendererUnavailable
+from lightlab.renderers.reference import render
+from lightlab.scene import Scene, parse_scene
+
+
+def sphere_scene(triangles: int) -> Scene:
+    """A sphere of about `triangles` triangles (2 * slices * (stacks - 1), slices = 2 * stacks), 3 lights."""
+    stacks = max(2, round(math.sqrt(triangles / 4)))
+    return parse_scene({
+        "format": "lightlab-scene/1",
+        "viewport": {"width": 512, "height": 512},
+        "camera": {"eye": [0, 0, 3.2]},
+        "lights": [
+            {"position": [2, 2, 3, 1], "diffuse": [0.9, 0.8, 0.7, 1], "specular": [1, 1, 1, 1]},
+            {"position": [-1, 0.5, 1, 0], "diffuse": [0.2, 0.3, 0.6, 1], "specular": [0.5, 0.5, 0.5, 1]},
+            {"position": [0, 3, 0, 1], "spot_direction": [0, -1, 0], "spot_cutoff": 40, "spot_exponent": 8,
+             "diffuse": [0.5, 0.5, 0.5, 1], "linear_attenuation": 0.2},
+        ],
+        "objects": [{"mesh": {"primitive": "sphere", "slices": 2 * stacks, "stacks": stacks},
+                     "material": {"diffuse": [0.7, 0.6, 0.5, 1], "specular": [0.8, 0.8, 0.8, 1], "shininess": 32}}],
+    })
+
+
+def timed(fn: Callable[[], Any], repeat: int) -> list[float]:
+    fn()  # warm-up: context creation, first-draw compilation, caches
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return times
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--triangles", type=int, nargs="+", default=[16000, 100000])
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    print(f"python {platform.python_version()}, {platform.machine()}, repeat {args.repeat}\n")
+    print("| triangles | reference best / median (s) | opengl best / median (s) | ratio (best) |")
+    print("|---|---|---|---|")
+    for n in args.triangles:
+        scene = sphere_scene(n)
+        count = sum(2 * o.mesh.slices * (o.mesh.stacks - 1) for o in scene.objects)  # type: ignore[union-attr]
+        ref = timed(lambda s=scene: render(s, DEFAULT_LIBRARY), args.repeat)
+        try:
+            from lightlab.renderers.opengl import render_opengl
+
+            gl: list[float] | None = timed(lambda s=scene: render_opengl(s, DEFAULT_LIBRARY), args.repeat)
+        except RendererUnavailable as exc:
+            print(f"(opengl unavailable: {exc})")
+            gl = None
+        gl_text = "n/a" if gl is None else f"{min(gl):.3f} / {statistics.median(gl):.3f}"
+        ratio = "n/a" if gl is None else f"{min(ref) / min(gl):.2f}x"
+        print(f"| {count} | {min(ref):.3f} / {statistics.median(ref):.3f} | {gl_text} | {ratio} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -16,12 +16,14 @@ import platform
 import statistics
 import time
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 from lightlab.meshes import DEFAULT_LIBRARY
 from lightlab.renderers import RendererUnavailable
 from lightlab.renderers.reference import render
 from lightlab.scene import Scene, parse_scene
+from lightlab.scene.model import SphereMesh
 
 
 def sphere_scene(triangles: int) -> Scene:
@@ -62,12 +64,14 @@ def main() -> None:
     print("|---|---|---|---|")
     for n in args.triangles:
         scene = sphere_scene(n)
-        count = sum(2 * o.mesh.slices * (o.mesh.stacks - 1) for o in scene.objects)  # type: ignore[union-attr]
-        ref = timed(lambda s=scene: render(s, DEFAULT_LIBRARY), args.repeat)
+        mesh = scene.objects[0].mesh
+        assert isinstance(mesh, SphereMesh)
+        count = 2 * mesh.slices * (mesh.stacks - 1)
+        ref = timed(partial(render, scene, DEFAULT_LIBRARY), args.repeat)
         try:
             from lightlab.renderers.opengl import render_opengl
 
-            gl: list[float] | None = timed(lambda s=scene: render_opengl(s, DEFAULT_LIBRARY), args.repeat)
+            gl: list[float] | None = timed(partial(render_opengl, scene, DEFAULT_LIBRARY), args.repeat)
         except RendererUnavailable as exc:
             print(f"(opengl unavailable: {exc})")
             gl = None

@@ -14,7 +14,7 @@ from __future__ import annotations
 import io
 import math
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,10 +22,11 @@ from PIL import Image
 
 TOLERANCE = 3  # in 1/255 steps
 MIN_MATCHING = 0.999
+_Int = TypeVar("_Int", np.int16, np.int64)
 _SHIFTS = [(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
 
 
-def _shifted(a: NDArray[np.int16], dy: int, dx: int, fill: int) -> NDArray[np.int16]:
+def _shifted(a: NDArray[_Int], dy: int, dx: int, fill: int) -> NDArray[_Int]:
     """`a` (H, W, ...) moved so out[y, x] = a[y + dy, x + dx]; outside the image is `fill`."""
     h, w = a.shape[:2]
     out = np.full_like(a, fill)
@@ -98,8 +99,8 @@ class ComparisonMaps:
     inside: NDArray[np.bool_]
 
 
-class ImageSizeMismatch(ValueError):
-    pass
+class ImageSizeMismatchError(ValueError):
+    """The two images do not have the same width and height."""
 
 
 def compare_maps(
@@ -113,7 +114,7 @@ def compare_maps(
                   Without it every pixel counts as inside a triangle, the strictest reading.
     """
     if reference.shape != other.shape:
-        raise ImageSizeMismatch(f"the images differ in size: {reference.shape[1]}x{reference.shape[0]} "
+        raise ImageSizeMismatchError(f"the images differ in size: {reference.shape[1]}x{reference.shape[0]} "
                                 f"and {other.shape[1]}x{other.shape[0]}")
     h, w = reference.shape[:2]
     match_a, match_b = matches(reference, other), matches(other, reference)

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import trimesh  # type: ignore[import-untyped]
+import trimesh
 
 from .mesh import Mesh
 

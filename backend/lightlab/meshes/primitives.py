@@ -34,8 +34,8 @@ def sphere(radius: float = 1.0, slices: int = 32, stacks: int = 16) -> Mesh:
     first = np.stack([a, b, d], axis=-1)  # (stacks, slices, 3): (a,b,d) unless i = 0
     second = np.stack([d, b, c], axis=-1)  # (d,b,c) unless i = stacks-1
     row = np.arange(stacks)[:, None, None]
-    emit_first = np.broadcast_to(row != 0, first.shape[:2] + (1,))
-    emit_second = np.broadcast_to(row != stacks - 1, second.shape[:2] + (1,))
+    emit_first = np.broadcast_to(row != 0, (*first.shape[:2], 1))
+    emit_second = np.broadcast_to(row != stacks - 1, (*second.shape[:2], 1))
     # Per cell, in the spec's order: first then second; drop what a pole cell does not emit.
     both = np.stack([first, second], axis=2)  # (stacks, slices, 2, 3)
     keep = np.concatenate([emit_first, emit_second], axis=-1)  # (stacks, slices, 2)

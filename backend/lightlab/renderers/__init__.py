@@ -14,11 +14,13 @@ from .result import RenderResult
 RENDERERS = ("reference", "opengl")
 
 
-class RendererUnavailable(RuntimeError):
+class RendererUnavailable(RuntimeError):  # noqa: N818 (it is a condition, not a bug)
     """The renderer cannot run here (a library is missing) or cannot draw this scene."""
 
 
-def render_image(scene: Scene, renderer: str = "reference", assets: AssetLibrary = DEFAULT_LIBRARY) -> NDArray[np.uint8]:
+def render_image(
+    scene: Scene, renderer: str = "reference", assets: AssetLibrary = DEFAULT_LIBRARY
+) -> NDArray[np.uint8]:
     """The (H, W, 3) uint8 image of `scene`, row 0 at the top, from the named renderer."""
     return _renderer(renderer)(scene, assets)
 

@@ -40,7 +40,7 @@ def _gl() -> tuple[Any, Any]:
     if os.environ["PYOPENGL_PLATFORM"] != "osmesa":
         raise RendererUnavailable(f"PYOPENGL_PLATFORM is {os.environ['PYOPENGL_PLATFORM']!r}; {_INSTALL_HINT}")
     try:
-        from OpenGL import GL, osmesa  # type: ignore[import-untyped]
+        from OpenGL import GL, osmesa
     except Exception as exc:  # ImportError, or PyOpenGL failing to load libOSMesa
         raise RendererUnavailable(f"{_INSTALL_HINT} ({exc})") from None
     return GL, osmesa

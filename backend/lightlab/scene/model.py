@@ -5,7 +5,7 @@ Every default and range of `shared/spec/scene-format.md` is written here once. T
 models, and the browser's TypeScript types are generated from that schema.
 
 Validation runs in pydantic's strict JSON mode: no coercion ("2" is not a number, 2.0 is not an
-integer), unknown fields, NaN and Infinity are errors. Ranges are checked by `_range` so that the
+integer), unknown fields, NaN and Infinity are errors. Ranges are checked by `Range` so that the
 message says what is allowed (`must be in [0, 128]`) and the schema carries the same bounds.
 Checks that span several fields (an index past the end of `positions`, attenuation all zero)
 are model validators that raise `SemanticError` carrying the sub-path of the bad value.
@@ -14,6 +14,7 @@ are model validators that raise `SemanticError` carrying the sub-path of the bad
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -22,11 +23,14 @@ from pydantic import (
     ConfigDict,
     Discriminator,
     Field,
+    GetCoreSchemaHandler,
+    GetJsonSchemaHandler,
     Tag,
     WithJsonSchema,
     model_validator,
 )
-from pydantic_core import PydanticCustomError
+from pydantic.json_schema import JsonSchemaValue
+from pydantic_core import CoreSchema, PydanticCustomError, core_schema
 
 FORMAT = "lightlab-scene/1"
 MAX_LIGHTS = 8
@@ -42,45 +46,54 @@ def _fmt(x: float) -> str:
     return str(int(x)) if float(x).is_integer() else repr(x)
 
 
-def _range(
-    lo: float | None = None,
-    hi: float | None = None,
-    *,
-    kind: type = float,
-    lo_open: bool = False,
-    hi_open: bool = False,
-) -> Any:
-    """`kind` restricted to an interval, with a message that names the interval."""
-    left = "(" if lo_open else "["
-    right = ")" if hi_open else "]"
-    if lo is not None and hi is not None:
-        allowed = f"must be in {left}{_fmt(lo)}, {_fmt(hi)}{right}"
-    elif lo is not None:
-        allowed = f"must be {'>' if lo_open else '>='} {_fmt(lo)}"
-    else:
-        assert hi is not None
-        allowed = f"must be {'<' if hi_open else '<='} {_fmt(hi)}"
+@dataclass(frozen=True)
+class Range:
+    """Annotation restricting a number to an interval, with a message that names the interval.
 
-    def check(v: float) -> float:
-        too_low = lo is not None and (v <= lo if lo_open else v < lo)
-        too_high = hi is not None and (v >= hi if hi_open else v > hi)
+    `Annotated[float, Range(0, 128)]`: validated after the type, and written into the JSON Schema
+    as `minimum`/`maximum` (or the exclusive forms), so the browser checks the same bounds.
+    """
+
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+
+    @property
+    def allowed(self) -> str:
+        lo, hi = self.lo, self.hi
+        if lo is not None and hi is not None:
+            left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
+            return f"must be in {left}{_fmt(lo)}, {_fmt(hi)}{right}"
+        if lo is not None:
+            return f"must be {'>' if self.lo_open else '>='} {_fmt(lo)}"
+        assert hi is not None
+        return f"must be {'<' if self.hi_open else '<='} {_fmt(hi)}"
+
+    def check(self, v: float) -> float:
+        too_low = self.lo is not None and (v <= self.lo if self.lo_open else v < self.lo)
+        too_high = self.hi is not None and (v >= self.hi if self.hi_open else v > self.hi)
         if too_low or too_high:
-            raise PydanticCustomError("range", "{allowed} (got {got})", {"allowed": allowed, "got": _fmt(v)})
+            raise PydanticCustomError("range", "{allowed} (got {got})", {"allowed": self.allowed, "got": _fmt(v)})
         return v
 
-    bounds: dict[str, float] = {}
-    if lo is not None:
-        bounds["exclusiveMinimum" if lo_open else "minimum"] = lo
-    if hi is not None:
-        bounds["exclusiveMaximum" if hi_open else "maximum"] = hi
-    return Annotated[kind, AfterValidator(check), Field(json_schema_extra=bounds)]  # type: ignore[valid-type]
+    def __get_pydantic_core_schema__(self, source: Any, handler: GetCoreSchemaHandler) -> CoreSchema:
+        return core_schema.no_info_after_validator_function(self.check, handler(source))
+
+    def __get_pydantic_json_schema__(self, schema: CoreSchema, handler: GetJsonSchemaHandler) -> JsonSchemaValue:
+        json_schema = handler(schema)
+        if self.lo is not None:
+            json_schema["exclusiveMinimum" if self.lo_open else "minimum"] = self.lo
+        if self.hi is not None:
+            json_schema["exclusiveMaximum" if self.hi_open else "maximum"] = self.hi
+        return json_schema
 
 
 Vec3 = tuple[float, float, float]
 RGBA = tuple[float, float, float, float]
-Positive = _range(0, None, lo_open=True)
-NonNegative = _range(0, None)
-Exponent = _range(0, 128)
+Positive = Annotated[float, Range(0, None, lo_open=True)]
+NonNegative = Annotated[float, Range(0, None)]
+Exponent = Annotated[float, Range(0, 128)]
 
 
 def _check_cutoff(v: float) -> float:
@@ -179,9 +192,9 @@ class PerspectiveCamera(_CameraBase):
     """gluPerspective(fovy, width/height, near, far) after gluLookAt(eye, center, up)."""
 
     projection: Literal["perspective"] = "perspective"
-    fovy: _range(0, 180, lo_open=True, hi_open=True) = 45.0  # type: ignore[valid-type]
-    near: Positive = 0.1  # type: ignore[valid-type]
-    far: Positive = 100.0  # type: ignore[valid-type]
+    fovy: Annotated[float, Range(0, 180, lo_open=True, hi_open=True)] = 45.0
+    near: Positive = 0.1
+    far: Positive = 100.0
 
     @model_validator(mode="after")
     def _check_depth_range(self) -> PerspectiveCamera:
@@ -229,8 +242,8 @@ Camera = Annotated[
 
 
 class Viewport(Strict):
-    width: _range(1, MAX_VIEWPORT, kind=int) = 512  # type: ignore[valid-type]
-    height: _range(1, MAX_VIEWPORT, kind=int) = 512  # type: ignore[valid-type]
+    width: Annotated[int, Range(1, MAX_VIEWPORT)] = 512
+    height: Annotated[int, Range(1, MAX_VIEWPORT)] = 512
 
 
 class LightModel(Strict):
@@ -266,11 +279,11 @@ class Light(Strict):
     specular: RGBA | None = Field(default=None, description="default [1,1,1,1] for light 0, else [0,0,0,1]")
     position: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 0.0)
     spot_direction: NonZeroVec3 = (0.0, 0.0, -1.0)
-    spot_exponent: Exponent = 0.0  # type: ignore[valid-type]
+    spot_exponent: Exponent = 0.0
     spot_cutoff: SpotCutoff = 180.0
-    constant_attenuation: NonNegative = 1.0  # type: ignore[valid-type]
-    linear_attenuation: NonNegative = 0.0  # type: ignore[valid-type]
-    quadratic_attenuation: NonNegative = 0.0  # type: ignore[valid-type]
+    constant_attenuation: NonNegative = 1.0
+    linear_attenuation: NonNegative = 0.0
+    quadratic_attenuation: NonNegative = 0.0
     frame: Literal["world", "eye", "model"] = "world"
     transform: Transform = Field(default_factory=list, description='only with frame "model"')
 
@@ -300,7 +313,7 @@ class MaterialBack(Strict):
     diffuse: RGBA | None = None
     specular: RGBA | None = None
     emission: RGBA | None = None
-    shininess: Exponent | None = None  # type: ignore[valid-type]
+    shininess: Exponent | None = None
 
 
 class Material(Strict):
@@ -310,7 +323,7 @@ class Material(Strict):
     diffuse: RGBA = (0.8, 0.8, 0.8, 1.0)
     specular: RGBA = BLACK
     emission: RGBA = BLACK
-    shininess: Exponent = 0.0  # type: ignore[valid-type]
+    shininess: Exponent = 0.0
     back: MaterialBack | None = None
 
     def side(self, face: Literal["front", "back"]) -> Material:
@@ -326,30 +339,30 @@ class Material(Strict):
 
 class SphereMesh(Strict):
     primitive: Literal["sphere"]
-    radius: Positive = 1.0  # type: ignore[valid-type]
-    slices: _range(3, 512, kind=int) = 32  # type: ignore[valid-type]
-    stacks: _range(2, 512, kind=int) = 16  # type: ignore[valid-type]
+    radius: Positive = 1.0
+    slices: Annotated[int, Range(3, 512)] = 32
+    stacks: Annotated[int, Range(2, 512)] = 16
 
 
 class CubeMesh(Strict):
     primitive: Literal["cube"]
-    size: Positive = 1.0  # type: ignore[valid-type]
+    size: Positive = 1.0
 
 
 class PlaneMesh(Strict):
     primitive: Literal["plane"]
-    width: Positive = 2.0  # type: ignore[valid-type]
-    depth: Positive = 2.0  # type: ignore[valid-type]
-    nx: _range(1, 1024, kind=int) = 1  # type: ignore[valid-type]
-    nz: _range(1, 1024, kind=int) = 1  # type: ignore[valid-type]
+    width: Positive = 2.0
+    depth: Positive = 2.0
+    nx: Annotated[int, Range(1, 1024)] = 1
+    nz: Annotated[int, Range(1, 1024)] = 1
 
 
 class TorusMesh(Strict):
     primitive: Literal["torus"]
-    major_radius: Positive = 0.7  # type: ignore[valid-type]
-    minor_radius: Positive = 0.3  # type: ignore[valid-type]
-    sides: _range(3, 512, kind=int) = 16  # type: ignore[valid-type]
-    rings: _range(3, 512, kind=int) = 32  # type: ignore[valid-type]
+    major_radius: Positive = 0.7
+    minor_radius: Positive = 0.3
+    sides: Annotated[int, Range(3, 512)] = 16
+    rings: Annotated[int, Range(3, 512)] = 32
 
 
 class AssetMesh(Strict):

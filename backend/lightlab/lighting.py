@@ -118,7 +118,8 @@ def _dot(a: F64, b: F64) -> F64:
 def _unit(v: F64) -> F64:
     """Rows of `v` (n, 3) scaled to unit length; a zero row stays zero."""
     length = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+    unit: F64 = np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+    return unit
 
 
 def vertex_to_light(light: EyeLight, P: F64) -> tuple[F64, F64 | None]:

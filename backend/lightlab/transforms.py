@@ -108,7 +108,7 @@ def view_matrix(scene: Scene) -> Mat4:
 def inverse_or_identity(m: Mat4) -> Mat4:
     """The inverse, or the identity for a singular matrix (what Mesa's matrix code falls back to)."""
     try:
-        inv = np.linalg.inv(m)
+        inv = np.asarray(np.linalg.inv(m), dtype=np.float64)
     except np.linalg.LinAlgError:
         return np.eye(m.shape[0])
     return inv if np.all(np.isfinite(inv)) else np.eye(m.shape[0])

@@ -133,10 +133,12 @@ def barycentrics(xy: NDArray[np.float64], frags: Fragments) -> NDArray[np.float6
     a, b = np.roll(v, -1, axis=1), np.roll(v, -2, axis=1)  # the edge opposite each vertex
     e = (b[..., 0] - a[..., 0]) * (p[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (p[..., 0] - a[..., 0])
     total = e.sum(axis=1, keepdims=True)
-    return np.divide(e, total, out=np.full_like(e, 1.0 / 3.0), where=total != 0)
+    bary: NDArray[np.float64] = np.divide(e, total, out=np.full_like(e, 1.0 / 3.0), where=total != 0)
+    return bary
 
 
 def perspective_weights(bary: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:
     """Perspective-correct weights (f, 3) from screen barycentrics (f, 3) and vertex w (f, 3)."""
-    q = bary / w
-    return q / q.sum(axis=1, keepdims=True)
+    q: NDArray[np.float64] = bary / w
+    weights: NDArray[np.float64] = q / q.sum(axis=1, keepdims=True)
+    return weights

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..meshes import DEFAULT_LIBRARY, AssetLibrary, build_mesh
+from ..meshes import DEFAULT_LIBRARY, AssetLibrary, Mesh, build_mesh
 from ..scene.model import Light, OrthoCamera, PerspectiveCamera, Rotate, Scale, Scene, Translate
 from ..transforms import view_matrix
 from . import RendererUnavailable
@@ -153,6 +153,43 @@ def _material(GL: Any, scene: Scene, k: int) -> None:
         GL.glEnable(GL.GL_COLOR_MATERIAL)
 
 
+def _back_only_color_material(scene: Scene) -> bool:
+    """Whether to work around Mesa 22.3's glColorMaterial(GL_BACK, ...) (see `_draw`)."""
+    cm = scene.color_material
+    return (cm is not None and cm.face == "back" and cm.mode != "emission" and scene.lighting
+            and scene.light_model.two_side and scene.depth_test and scene.cull_face == "none")
+
+
+def _draw(GL: Any, scene: Scene, mesh: Mesh, color: tuple[float, float, float, float]) -> None:
+    """glDrawElements(GL_TRIANGLES) of one mesh, with vertex, normal and color arrays.
+
+    The color array is always given (the object's glColor repeated where the mesh has none):
+    Mesa 22.3's color material ignores a constant glColor and keeps the old material, while a
+    color array is tracked correctly. And Mesa's glColorMaterial(GL_BACK, mode) lights back faces
+    wrongly (green and blue saturate); for it the mesh is drawn twice, front faces with the plain
+    material and then back faces with the color tracking both sides, which is the same picture
+    wherever the depth test decides (only the order of the two halves of the object changes).
+    """
+    colors = mesh.colors if mesh.colors is not None else np.tile(np.asarray(color), (mesh.vertex_count, 1))
+    GL.glVertexPointer(3, GL.GL_DOUBLE, 0, np.ascontiguousarray(mesh.positions, dtype=np.float64))
+    GL.glNormalPointer(GL.GL_DOUBLE, 0, np.ascontiguousarray(mesh.normals, dtype=np.float64))
+    GL.glColorPointer(4, GL.GL_DOUBLE, 0, np.ascontiguousarray(colors, dtype=np.float64))
+    indices = np.ascontiguousarray(mesh.indices, dtype=np.uint32)
+    if not _back_only_color_material(scene):
+        GL.glDrawElements(GL.GL_TRIANGLES, indices.size, GL.GL_UNSIGNED_INT, indices)
+        return
+    assert scene.color_material is not None
+    GL.glEnable(GL.GL_CULL_FACE)
+    GL.glCullFace(GL.GL_BACK)
+    GL.glDisable(GL.GL_COLOR_MATERIAL)
+    GL.glDrawElements(GL.GL_TRIANGLES, indices.size, GL.GL_UNSIGNED_INT, indices)
+    GL.glCullFace(GL.GL_FRONT)
+    GL.glColorMaterial(GL.GL_FRONT_AND_BACK, getattr(GL, _MODE[scene.color_material.mode]))
+    GL.glEnable(GL.GL_COLOR_MATERIAL)
+    GL.glDrawElements(GL.GL_TRIANGLES, indices.size, GL.GL_UNSIGNED_INT, indices)
+    GL.glDisable(GL.GL_CULL_FACE)
+
+
 def render_opengl(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY) -> NDArray[np.uint8]:
     """Draw `scene` with Mesa's fixed-function OpenGL: (H, W, 3) uint8, row 0 at the top."""
     if scene.per_fragment_lighting:
@@ -190,24 +227,14 @@ def render_opengl(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY) -> NDArr
             _state(GL, scene)
             GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
             GL.glEnableClientState(GL.GL_NORMAL_ARRAY)
+            GL.glEnableClientState(GL.GL_COLOR_ARRAY)
             for k, (obj, mesh) in enumerate(zip(scene.objects, meshes, strict=True)):
                 if not obj.visible or mesh.triangle_count == 0:
                     continue
                 GL.glPushMatrix()
                 _apply_ops(GL, obj.transform)
                 _material(GL, scene, k)
-                positions = np.ascontiguousarray(mesh.positions, dtype=np.float64)
-                normals = np.ascontiguousarray(mesh.normals, dtype=np.float64)
-                GL.glVertexPointer(3, GL.GL_DOUBLE, 0, positions)
-                GL.glNormalPointer(GL.GL_DOUBLE, 0, normals)
-                if mesh.colors is not None:
-                    colors = np.ascontiguousarray(mesh.colors, dtype=np.float64)
-                    GL.glEnableClientState(GL.GL_COLOR_ARRAY)
-                    GL.glColorPointer(4, GL.GL_DOUBLE, 0, colors)
-                indices = np.ascontiguousarray(mesh.indices, dtype=np.uint32)
-                GL.glDrawElements(GL.GL_TRIANGLES, indices.size, GL.GL_UNSIGNED_INT, indices)
-                if mesh.colors is not None:
-                    GL.glDisableClientState(GL.GL_COLOR_ARRAY)
+                _draw(GL, scene, mesh, obj.color)
                 GL.glPopMatrix()
             GL.glFinish()
         finally:

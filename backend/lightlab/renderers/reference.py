@@ -57,7 +57,8 @@ def eye_normals(normals: F64, modelview: F64, scene: Scene) -> F64:
     n = normals @ normal_matrix(modelview).T
     if scene.normalize:
         length = np.linalg.norm(n, axis=1, keepdims=True)
-        return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+        unit: F64 = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+        return unit
     if scene.rescale_normal:
         return n * rescale_factor(modelview)
     return n
@@ -168,7 +169,12 @@ def _fragment_colors(scene: Scene, drawn: list[LitObject], lights: list[EyeLight
         at_triangle = np.concatenate(per_vertex)[corners]  # (f, 3, k)
         if flat:
             return at_triangle[:, 2]  # the provoking vertex of GL_TRIANGLES is the last
-        return np.einsum("fk,fkc->fc", omega, at_triangle)
+        # v0 + sum_k omega_k (v_k - v0), the plane-equation form of llvmpipe's setup: an attribute
+        # equal at the three vertices stays exactly that value (sum_k omega_k v_k is off by an ulp,
+        # which flips round(c * 255) for colors such as 0.9 or 0.5 that sit on a .5 tie).
+        base = at_triangle[:, 0]
+        offsets: F64 = np.einsum("fk,fkc->fc", omega[:, 1:], at_triangle[:, 1:] - base[:, None])
+        return base + offsets
 
     if scene.per_fragment_lighting and scene.lighting and not flat:
         primary, secondary = _light_fragments(scene, drawn, lights, group, use_back, interpolate)

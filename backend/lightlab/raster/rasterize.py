@@ -71,7 +71,7 @@ class Fragments:
 
 
 def _ceil_pow2(n: NDArray[np.int64]) -> NDArray[np.int64]:
-    return np.left_shift(1, np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64))
+    return np.left_shift(1, np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64))  # type: ignore[no-any-return]
 
 
 def cover(fixed: NDArray[np.int64], width: int, height: int) -> Fragments:
@@ -97,13 +97,19 @@ def cover(fixed: NDArray[np.int64], width: int, height: int) -> Fragments:
     bin_w, bin_h = _ceil_pow2(bw), _ceil_pow2(bh)
 
     tri_parts, x_parts, y_parts = [], [], []
-    keys = np.stack([bin_w, bin_h], axis=1)[visible]
     members = np.nonzero(visible)[0]
-    for (gw, gh) in np.unique(keys, axis=0):
-        group = members[(keys[:, 0] == gw) & (keys[:, 1] == gh)]
-        per_chunk = max(1, _CHUNK // int(gw * gh))
-        for start in range(0, len(group), per_chunk):
-            g = group[start:start + per_chunk]
+    # Group the visible triangles by bin (log2 width, log2 height) with one sort.
+    key = (np.log2(bin_w[members]).astype(np.int64) << 8) | np.log2(bin_h[members]).astype(np.int64)
+    by_bin = np.argsort(key, kind="stable")
+    members, key = members[by_bin], key[by_bin]
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]]) if len(key) else np.zeros(0, dtype=np.int64)
+    stops = np.append(starts[1:], len(key)) if len(key) else starts
+    for start, stop in zip(starts, stops, strict=True):
+        group = members[start:stop]
+        gw, gh = int(bin_w[group[0]]), int(bin_h[group[0]])
+        per_chunk = max(1, _CHUNK // (gw * gh))
+        for chunk_start in range(0, len(group), per_chunk):
+            g = group[chunk_start:chunk_start + per_chunk]
             px = x0[g, None] + np.arange(gw)[None, :]  # (n, gw)
             py = y0[g, None] + np.arange(gh)[None, :]  # (n, gh)
             cx = (px * SUBPIXEL + _HALF)[:, None, :]  # (n, 1, gw) sample positions, fixed point
@@ -122,19 +128,45 @@ def cover(fixed: NDArray[np.int64], width: int, height: int) -> Fragments:
     return Fragments(np.concatenate(tri_parts), np.concatenate(x_parts), np.concatenate(y_parts))
 
 
-def barycentrics(xy: NDArray[np.float64], frags: Fragments) -> NDArray[np.float64]:
-    """Screen-space barycentric coordinates of each fragment's pixel center in its triangle.
+def barycentric_planes(xy: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The screen-space barycentric coordinates of each triangle as linear functions of (x, y).
 
     xy : (t, 3, 2) float64 unsnapped window x, y (attributes are interpolated from the float
-         positions, as llvmpipe's setup does); returns (f, 3) float64 summing to 1.
+         positions, as llvmpipe's setup does)
+    Returns (t, 3, 3) float64: row i holds (a, b, c) with lambda_i(x, y) = a*x + b*y + c.
     """
-    v = xy[frags.triangle]  # (f, 3, 2)
-    p = np.stack([frags.x + 0.5, frags.y + 0.5], axis=-1)[:, None, :]  # (f, 1, 2)
-    a, b = np.roll(v, -1, axis=1), np.roll(v, -2, axis=1)  # the edge opposite each vertex
-    e = (b[..., 0] - a[..., 0]) * (p[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (p[..., 0] - a[..., 0])
-    total = e.sum(axis=1, keepdims=True)
-    bary: NDArray[np.float64] = np.divide(e, total, out=np.full_like(e, 1.0 / 3.0), where=total != 0)
-    return bary
+    a, b = np.roll(xy, -1, axis=1), np.roll(xy, -2, axis=1)  # the edge opposite each vertex
+    ex, ey = b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]
+    # lambda_i is the edge function of the opposite edge, (b - a) x (p - a), over twice the area.
+    coef = np.stack([-ey, ex, ey * a[..., 0] - ex * a[..., 1]], axis=-1)  # (t, 3, 3)
+    area2 = (xy[:, 1, 0] - xy[:, 0, 0]) * (xy[:, 2, 1] - xy[:, 0, 1]) \
+        - (xy[:, 2, 0] - xy[:, 0, 0]) * (xy[:, 1, 1] - xy[:, 0, 1])
+    safe = np.where(area2 == 0, 1.0, area2)
+    planes: NDArray[np.float64] = coef / safe[:, None, None]
+    return planes
+
+
+def linear_plane(planes: NDArray[np.float64], values: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(t, 3) float64 (a, b, c) of the screen-linear function equal to `values` (t, 3) at the
+    vertices, e.g. window depth: value(x, y) = a*x + b*y + c."""
+    plane: NDArray[np.float64] = np.einsum("ti,tik->tk", values, planes)
+    return plane
+
+
+def at_centers(plane: NDArray[np.float64], frags: Fragments, which: NDArray[np.int64] | slice = slice(None)) -> (
+        NDArray[np.float64]):
+    """A plane `(t, ..., 3)` evaluated at the pixel centers of the fragments `which`: (f, ...)."""
+    p = plane[frags.triangle[which]]
+    x = (frags.x[which] + 0.5).reshape((-1,) + (1,) * (p.ndim - 2))
+    y = (frags.y[which] + 0.5).reshape((-1,) + (1,) * (p.ndim - 2))
+    value: NDArray[np.float64] = p[..., 0] * x + p[..., 1] * y + p[..., 2]
+    return value
+
+
+def barycentrics(xy: NDArray[np.float64], frags: Fragments) -> NDArray[np.float64]:
+    """Screen-space barycentric coordinates (f, 3) of each fragment's pixel center in its
+    triangle, from the unsnapped window x, y `(t, 3, 2) float64`."""
+    return at_centers(barycentric_planes(xy), frags)
 
 
 def perspective_weights(bary: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:

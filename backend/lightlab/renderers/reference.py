@@ -18,7 +18,16 @@ from numpy.typing import NDArray
 from ..lighting import EyeLight, light_points, material_terms, place_lights
 from ..meshes import DEFAULT_LIBRARY, AssetLibrary, Mesh, build_mesh
 from ..raster.clipping import clip_near_far
-from ..raster.rasterize import barycentrics, cover, perspective_weights, signed_area, snap, to_window
+from ..raster.rasterize import (
+    at_centers,
+    barycentric_planes,
+    cover,
+    linear_plane,
+    perspective_weights,
+    signed_area,
+    snap,
+    to_window,
+)
 from ..scene.model import Scene, SceneObject
 from ..transforms import compose, normal_matrix, projection_matrix, rescale_factor, view_matrix
 from .result import RenderResult, to_8bit
@@ -119,8 +128,8 @@ def render(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY) -> RenderResult
 
     # Depth: GL_LESS against a 24-bit buffer cleared to 1 (ties keep the earlier triangle), or
     # painter's order (the last triangle drawn wins).
-    bary = barycentrics(window.xyz[..., :2], frags)
-    z = np.einsum("fi,fi->f", bary, window.xyz[frags.triangle, :, 2])
+    planes = barycentric_planes(window.xyz[..., :2])
+    z = at_centers(linear_plane(planes, window.xyz[..., 2]), frags)
     pixel = frags.y * width + frags.x
     order = frags.triangle  # clipped triangles are in draw order
     if scene.depth_test:
@@ -141,7 +150,7 @@ def render(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY) -> RenderResult
     src = clipped.source[t]
     use_back = (~front_facing[t]) & scene.light_model.two_side & scene.lighting
     color = _fragment_colors(scene, drawn, lights, corners[src], tri_group[src], use_back,
-                             perspective_weights(bary[win], window.w[t]), clipped.weights[t])
+                             perspective_weights(at_centers(planes, frags, win), window.w[t]), clipped.weights[t])
 
     row = height - 1 - frags.y[win]  # image row 0 is the top
     col = frags.x[win]
@@ -165,8 +174,8 @@ def _fragment_colors(scene: Scene, drawn: list[LitObject], lights: list[EyeLight
     omega = np.einsum("fi,fik->fk", mu, clip_weights)  # weights over the original triangle's vertices
     flat = scene.shade_model == "flat"
 
-    def interpolate(per_vertex: list[F64]) -> F64:
-        at_triangle = np.concatenate(per_vertex)[corners]  # (f, 3, k)
+    def interpolate(at_triangle: F64) -> F64:
+        """(f, k) values at the fragments from their values (f, 3, k) at the triangle's vertices."""
         if flat:
             return at_triangle[:, 2]  # the provoking vertex of GL_TRIANGLES is the last
         # v0 + sum_k omega_k (v_k - v0), the plane-equation form of llvmpipe's setup: an attribute
@@ -177,12 +186,18 @@ def _fragment_colors(scene: Scene, drawn: list[LitObject], lights: list[EyeLight
         return base + offsets
 
     if scene.per_fragment_lighting and scene.lighting and not flat:
-        primary, secondary = _light_fragments(scene, drawn, lights, group, use_back, interpolate)
+        primary, secondary = _light_fragments(scene, drawn, lights, group, use_back,
+                                              lambda per_vertex: interpolate(np.concatenate(per_vertex)[corners]))
     else:
-        front_p, back_p = interpolate([o.front[0] for o in drawn]), interpolate([o.back[0] for o in drawn])
-        front_s, back_s = interpolate([o.front[1] for o in drawn]), interpolate([o.back[1] for o in drawn])
-        primary = np.where(use_back[:, None], back_p, front_p)
-        secondary = np.where(use_back[:, None], back_s, front_s)
+        # Per vertex, the front and the back (primary RGB, secondary RGB): (n, 2, 6); each fragment
+        # gathers the side its triangle shows.
+        sides = np.concatenate([
+            np.stack([np.concatenate([o.front[0][:, :3], o.front[1]], axis=1),
+                      np.concatenate([o.back[0][:, :3], o.back[1]], axis=1)], axis=1)
+            for o in drawn
+        ])
+        lit = interpolate(sides[corners, use_back.astype(np.int64)[:, None]])  # (f, 6)
+        primary, secondary = lit[:, :3], lit[:, 3:]
     # The color sum: the secondary (separate specular) color is added after interpolation.
     return np.clip(primary[:, :3] + secondary, 0.0, 1.0)
 

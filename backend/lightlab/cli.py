@@ -1,4 +1,4 @@
-"""`lightlab`: render, validate and compare scenes, print the schema.
+"""`lightlab`: render, validate and compare scenes, print the schema, serve the lab.
 
 Errors are one line on stderr (`lightlab: objects[0].mesh.radius: must be > 0 (got 0)`) with exit
 code 1, and no output file is written.
@@ -89,6 +89,46 @@ def _compare(args: argparse.Namespace) -> int:
     return 0 if result.agree else 1
 
 
+def _serve(args: argparse.Namespace) -> int:
+    import logging
+    import secrets
+
+    import uvicorn
+    from pydantic import ValidationError
+
+    from .api import create_app
+    from .api.config import Settings
+
+    overrides: dict[str, object] = {}
+    for option, field in (("data_dir", "data_dir"), ("token", "instructor_token"), ("cors_origin", "cors_origins"),
+                          ("render_workers", "render_workers")):
+        if getattr(args, option) is not None:
+            overrides[field] = getattr(args, option)
+    try:
+        settings = Settings(**overrides)  # type: ignore[arg-type]
+    except ValidationError as exc:
+        err = exc.errors(include_url=False)[0]
+        name = ".".join(str(p) for p in err["loc"])
+        raise CliError(f"{name}: {err['msg']}") from None
+    if not settings.instructor_token:
+        token = secrets.token_urlsafe(24)
+        settings = settings.model_copy(update={"instructor_token": token})
+        print(f"lightlab: instructor token (generated for this run; set --token or LIGHTLAB_INSTRUCTOR_TOKEN "
+              f"to choose one): {token}", flush=True)
+    level = args.log_level.upper()
+    logging.basicConfig(level=level, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    logging.getLogger("alembic").setLevel(max(logging.WARNING, logging.getLevelName(level)))
+    try:
+        app = create_app(settings)
+    except Exception as exc:  # the database cannot be reached or migrated, the data folder is not writable
+        logging.getLogger("lightlab").exception("cannot start")
+        raise CliError(f"cannot start: {exc}") from None
+    host = f"[{args.host}]" if ":" in args.host else args.host
+    print(f"lightlab: serving at http://{host}:{args.port} (the API's documentation at /docs)", flush=True)
+    uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level, proxy_headers=False)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="lightlab", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -115,6 +155,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--heatmap", type=Path, help="write the diff heatmap PNG here")
     p.add_argument("--json", action="store_true", help="print the figures as JSON")
     p.set_defaults(run=_compare)
+
+    p = sub.add_parser("serve", help="run the lab's web service (the API and the browser app)")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    p.add_argument("--port", type=int, default=8000, help="port to listen on (default 8000)")
+    p.add_argument("--token", help="the instructors' bearer token (default: $LIGHTLAB_INSTRUCTOR_TOKEN, "
+                   "else one is generated and printed)")
+    p.add_argument("--data-dir", type=Path, help="where the SQLite database and uploaded meshes live "
+                   "(default ./data; $DATABASE_URL selects PostgreSQL instead)")
+    p.add_argument("--cors-origin", action="append", metavar="ORIGIN",
+                   help="allow this origin by CORS (repeatable; default: CORS off)")
+    p.add_argument("--render-workers", type=int, help="render worker processes (default 2)")
+    p.add_argument("--log-level", default="info", choices=["debug", "info", "warning", "error"])
+    p.set_defaults(run=_serve)
     return parser
 
 

@@ -71,7 +71,7 @@ class Fragments:
 
 
 def _ceil_pow2(n: NDArray[np.int64]) -> NDArray[np.int64]:
-    return np.left_shift(1, np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64))  # type: ignore[no-any-return]
+    return np.left_shift(1, np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64))
 
 
 def cover(fixed: NDArray[np.int64], width: int, height: int) -> Fragments:

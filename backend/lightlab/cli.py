@@ -129,6 +129,33 @@ def _serve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _crosscheck(args: argparse.Namespace) -> int:
+    from .crosscheck import CrossResult, CrossScene, crosscheck
+    from .crosscheck.browser import BrowserError
+
+    scenes = []
+    for path in args.scenes:
+        try:
+            scenes.append(CrossScene(name=path.stem, scene=json.loads(path.read_text(encoding="utf-8"))))
+        except (OSError, ValueError) as exc:
+            raise CliError(f"cannot read {path}: {exc}") from None
+    if not scenes and not args.presets:
+        raise CliError("name scene files, or --presets for the lab's presets")
+
+    def progress(r: CrossResult) -> None:
+        figures = r.error or "; ".join(f"{k}: {c.summary()}" for k, c in r.comparisons.items())
+        print(f"{'ok  ' if r.agree else 'FAIL'} {r.name}: {figures}", flush=True)
+
+    try:
+        results = crosscheck(scenes, args.out, base_url=args.url, include_presets=args.presets,
+                             with_opengl=not args.no_opengl, step_timeout_s=args.timeout, progress=progress)
+    except (BrowserError, RuntimeError, OSError) as exc:
+        raise CliError(f"crosscheck: {exc}") from None
+    failed = [r for r in results if not r.agree]
+    print(f"crosscheck: {len(results) - len(failed)} of {len(results)} scenes agree; report: {args.out / 'index.html'}")
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="lightlab", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -168,6 +195,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--render-workers", type=int, help="render worker processes (default 2)")
     p.add_argument("--log-level", default="info", choices=["debug", "info", "warning", "error"])
     p.set_defaults(run=_serve)
+
+    p = sub.add_parser("crosscheck", help="draw scenes in headless Chromium and by the renderers, compare, "
+                       "write an HTML report; exit 1 when any disagrees")
+    p.add_argument("scenes", type=Path, nargs="*", help="scene files")
+    p.add_argument("--presets", action="store_true", help="also every preset the lab lists")
+    p.add_argument("--url", default="http://127.0.0.1:8000",
+                   help="the running lab (default http://127.0.0.1:8000); one is started when none answers")
+    p.add_argument("--out", type=Path, default=Path("artifacts/crosscheck"), help="report folder")
+    p.add_argument("--no-opengl", action="store_true", help="skip Mesa's renderer")
+    p.add_argument("--timeout", type=float, default=60.0, help="seconds allowed for each browser step")
+    p.set_defaults(run=_crosscheck)
     return parser
 
 

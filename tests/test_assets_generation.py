@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 import trimesh
+
 from lightlab.meshes.lowpoly import GEM_PATH, gem
 from lightlab.meshes.teapot import (
     BPT_PATH,

@@ -62,11 +62,13 @@ def _schema(args: argparse.Namespace) -> int:
 
 def _read_image(path: Path) -> np.ndarray:
     try:
-        return read_png(path.read_bytes())
+        data = path.read_bytes()
     except OSError as exc:
         raise CliError(f"cannot read {path}: {exc.strerror or exc}") from None
-    except Exception as exc:  # PIL's many decode errors
-        raise CliError(f"{path}: not a readable image ({exc})") from None
+    try:
+        return read_png(data)
+    except Exception:  # PIL's many decode errors
+        raise CliError(f"{path}: not a readable image (PNG expected)") from None
 
 
 def _compare(args: argparse.Namespace) -> int:

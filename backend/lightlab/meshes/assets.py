@@ -36,7 +36,11 @@ def load_mesh_file(data: bytes, file_type: str) -> Mesh:
     if kind not in FORMATS:
         raise AssetError(f"unsupported mesh format {file_type!r} (allowed: {', '.join(FORMATS)})")
     try:
-        loaded = trimesh.load(io.BytesIO(data), file_type=kind, force="mesh", process=False)
+        # Not force="mesh": that drops the normals the file has. A scene (GLB) is flattened with
+        # its node transforms applied.
+        loaded: object = trimesh.load(io.BytesIO(data), file_type=kind, process=False)
+        if isinstance(loaded, trimesh.Scene):
+            loaded = loaded.to_geometry() if len(loaded.geometry) else None
     except Exception as exc:  # trimesh raises many kinds of error for a broken file
         raise AssetError(f"cannot read the {kind.upper()} file: {exc or type(exc).__name__}") from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:

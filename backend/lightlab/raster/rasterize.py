@@ -4,7 +4,9 @@ Window coordinates are snapped to 1/256 pixel (round half to even) as llvmpipe's
 setup does; coverage is decided with exact int64 edge functions at pixel centers (x + 0.5, y + 0.5).
 A center exactly on an edge belongs to the triangle for which that edge is a *left* edge (the
 interior on its +x side) or a *bottom* edge (horizontal, interior above it in y-up window
-coordinates); in the top-down image that is the usual top-left rule.
+coordinates). That is what Mesa's llvmpipe does (measured); the spec says "top-left rule",
+which is this rule read in the y-down coordinates of the buffer's memory (row 0 = y_w 0). Seen in
+the image, whose row 0 is the top, the owned edges are the left and the bottom ones.
 
 Triangles are binned by the power-of-two size of their pixel bounding box and each bin is tested
 at once over a `(triangles, height, width)` grid, in chunks that bound memory.

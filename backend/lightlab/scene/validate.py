@@ -36,37 +36,41 @@ def format_path(loc: tuple[int | str, ...]) -> str:
     for i, part in enumerate(loc):
         if isinstance(part, int):
             out += f"[{part}]"
-            continue
-        parent = loc[i - 1] if i > 0 else None
-        grandparent = loc[i - 2] if i > 1 else None
-        is_tag = part in _UNION_TAGS and (
-            parent in ("mesh", "camera") or (isinstance(parent, int) and grandparent == "transform")
-        )
-        if not is_tag:
+        elif not _is_union_tag(loc, i):
             out += f".{part}" if out else part
     return out
 
 
 def _allowed_fields(loc: tuple[int | str, ...]) -> list[str] | None:
     """The field names of the model that holds `loc[-1]`, for 'unknown field' messages."""
-    model: Any = Scene
-    for part in loc[:-1]:
-        if isinstance(part, int):
+    from . import model as m
+
+    tagged: dict[str, type[BaseModel]] = {
+        "sphere": m.SphereMesh, "cube": m.CubeMesh, "plane": m.PlaneMesh, "torus": m.TorusMesh,
+        "asset": m.AssetMesh, "inline": m.InlineMesh, "perspective": m.PerspectiveCamera,
+        "ortho": m.OrthoCamera, "translate": m.Translate, "rotate": m.Rotate, "scale": m.Scale,
+    }
+    model: type[BaseModel] | None = Scene
+    for i, part in enumerate(loc[:-1]):
+        if isinstance(part, int) or model is None:
             continue
-        if isinstance(model, type) and issubclass(model, BaseModel) and part in model.model_fields:
+        if _is_union_tag(loc, i):
+            model = tagged[str(part)]
+        elif part in model.model_fields:
             model = _model_of(model.model_fields[part].annotation)
         else:
-            from . import model as m  # tags name the union member
-
-            model = {"sphere": m.SphereMesh, "cube": m.CubeMesh, "plane": m.PlaneMesh, "torus": m.TorusMesh,
-                     "asset": m.AssetMesh, "inline": m.InlineMesh, "perspective": m.PerspectiveCamera,
-                     "ortho": m.OrthoCamera, "translate": m.Translate, "rotate": m.Rotate,
-                     "scale": m.Scale}.get(str(part), model)
-        if model is None:
             return None
-    if isinstance(model, type) and issubclass(model, BaseModel):
-        return list(model.model_fields)
-    return None
+    return list(model.model_fields) if model is not None else None
+
+
+def _is_union_tag(loc: tuple[int | str, ...], i: int) -> bool:
+    """Whether loc[i] is a discriminator tag pydantic inserted, not a field name."""
+    part = loc[i]
+    parent = loc[i - 1] if i > 0 else None
+    grandparent = loc[i - 2] if i > 1 else None
+    return part in _UNION_TAGS and (
+        parent in ("mesh", "camera") or (isinstance(parent, int) and grandparent == "transform")
+    )
 
 
 def _model_of(annotation: Any) -> type[BaseModel] | None:
@@ -149,7 +153,10 @@ def parse_scene(data: str | bytes | dict[str, Any]) -> Scene:
         except (TypeError, ValueError) as exc:
             raise SceneError("", f"not JSON data: {exc}") from exc
     else:
-        text = data.decode("utf-8") if isinstance(data, bytes) else data
+        try:
+            text = data.decode("utf-8") if isinstance(data, bytes) else data
+        except UnicodeDecodeError as exc:
+            raise SceneError("", f"not a JSON text: byte {exc.start} is not UTF-8") from None
     try:
         raw = json.loads(text, parse_constant=lambda c: c)  # NaN stays visible, as a string, for pydantic
     except json.JSONDecodeError as exc:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import pytest
 
@@ -20,12 +20,39 @@ class ConformanceRow:
 
 
 CONFORMANCE_ROWS = pytest.StashKey[list[ConformanceRow]]()
+_PROPERTY = "conformance_row"
 
 
-@pytest.fixture(scope="session")
-def conformance_report(request: pytest.FixtureRequest) -> list[ConformanceRow]:
-    """Rows collected by tests/test_conformance.py, printed by `pytest_terminal_summary`."""
-    return request.config.stash.setdefault(CONFORMANCE_ROWS, [])
+@dataclass(frozen=True)
+class Recorder:
+    """Records rows on the test's report, so they reach the controller under pytest-xdist too."""
+
+    node: pytest.Item
+
+    def append(self, row: ConformanceRow) -> None:
+        self.node.user_properties.append((_PROPERTY, asdict(row)))
+
+
+@pytest.fixture
+def conformance_report(request: pytest.FixtureRequest) -> Recorder:
+    """Rows for the summary printed by `pytest_terminal_summary`."""
+    assert isinstance(request.node, pytest.Item)
+    return Recorder(request.node)
+
+
+_rows: list[ConformanceRow] = []  # this process's collected rows (the controller's, under xdist)
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    _rows.clear()
+    config.stash[CONFORMANCE_ROWS] = _rows
+
+
+def pytest_runtest_logreport(report: pytest.TestReport) -> None:
+    """Collect rows from every test report (xdist forwards the workers' reports here)."""
+    if report.when == "call":
+        _rows.extend(ConformanceRow(**value) for name, value in report.user_properties
+                     if name == _PROPERTY and isinstance(value, dict))
 
 
 def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter, exitstatus: int,

@@ -27,7 +27,7 @@ import pytest
 from PIL import Image
 from pydantic import BaseModel
 
-from conftest import ConformanceRow
+from conftest import ConformanceRow, Recorder
 from lightlab.compare import compare_maps, heatmap
 from lightlab.renderers import RendererUnavailable
 from lightlab.renderers.opengl import render_opengl
@@ -78,7 +78,7 @@ def _scene_params() -> Iterator[Any]:
 
 @pytest.mark.usefixtures("opengl_available")
 @pytest.mark.parametrize("path", list(_scene_params()))
-def test_scene_conforms(path: Path, conformance_report: list[ConformanceRow]) -> None:
+def test_scene_conforms(path: Path, conformance_report: Recorder) -> None:
     scene = load_scene(path)
     reference = render(scene)
     opengl = render_opengl(scene)

@@ -45,7 +45,11 @@ _rows: list[ConformanceRow] = []  # this process's collected rows (the controlle
 
 def pytest_configure(config: pytest.Config) -> None:
     _rows.clear()
+    _reports.clear()
     config.stash[CONFORMANCE_ROWS] = _rows
+
+
+_reports: list[str] = []  # where the cross-check wrote its HTML report
 
 
 def pytest_runtest_logreport(report: pytest.TestReport) -> None:
@@ -53,10 +57,14 @@ def pytest_runtest_logreport(report: pytest.TestReport) -> None:
     if report.when == "call":
         _rows.extend(ConformanceRow(**value) for name, value in report.user_properties
                      if name == _PROPERTY and isinstance(value, dict))
+        _reports.extend(str(value) for name, value in report.user_properties if name == "crosscheck_report")
 
 
 def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter, exitstatus: int,
                             config: pytest.Config) -> None:
+    for path in _reports:
+        terminalreporter.section("cross-check")
+        terminalreporter.write_line(f"cross-check report (browser and Mesa vs reference): {path}")
     rows = config.stash.get(CONFORMANCE_ROWS, [])
     if not rows:
         return

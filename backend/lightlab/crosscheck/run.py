@@ -64,9 +64,8 @@ def preset_scenes(base_url: str) -> list[CrossScene]:
     """Every preset the lab lists, lesson and instructor alike."""
     with urllib.request.urlopen(f"{base_url}/api/presets", timeout=30) as response:
         listing = json.load(response)
-    items = listing["items"] if isinstance(listing, dict) and "items" in listing else listing
     scenes = []
-    for item in items:
+    for item in listing["data"]:  # PresetsPublic: {"data": [PresetSummary, ...], "count": n}
         slug = item["slug"]
         with urllib.request.urlopen(f"{base_url}/api/presets/{slug}", timeout=30) as response:
             preset = json.load(response)

@@ -30,7 +30,7 @@ if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ requirements.lock -
   touch "$stamp"
 fi
 
-if [ -f frontend/package.json ] && { [ ! -d node_modules ] || [ package-lock.json -nt node_modules ]; }; then
+if [ -f package.json ] && { [ ! -d node_modules ] || [ package-lock.json -nt node_modules ]; }; then
   echo "setup: installing npm packages"
   npm ci --no-audit --no-fund --loglevel=error
   touch node_modules

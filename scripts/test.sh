@@ -9,7 +9,7 @@ echo "== ruff"
 .venv/bin/ruff check backend tests scripts
 echo "== mypy"
 .venv/bin/mypy
-if [ -f frontend/package.json ]; then
+if [ -f package.json ]; then
   echo "== frontend: typecheck, lint, unit tests, build"
   npm run --silent check
   npm run --silent build

@@ -1,0 +1,45 @@
+/**
+ * Presets from the service: `GET /api/presets` (the list) and `GET /api/presets/{slug}` (one, with
+ * its `scene`).
+ */
+/** The message of the service's error shape `{"error": {"status", "message", "path"?}}`. */
+export function serviceMessage(body: unknown): string | null {
+  const error = (body as { error?: { message?: unknown } } | null)?.error;
+  return typeof error?.message === 'string' ? error.message : null;
+}
+
+export interface PresetSummary {
+  slug: string;
+  title: string;
+}
+
+function asSummary(item: unknown): PresetSummary | null {
+  if (typeof item === 'string') return { slug: item, title: item };
+  if (typeof item !== 'object' || item === null) return null;
+  const o = item as Record<string, unknown>;
+  if (typeof o.slug !== 'string') return null;
+  const title = typeof o.title === 'string' && o.title ? o.title : typeof o.name === 'string' ? o.name : o.slug;
+  return { slug: o.slug, title };
+}
+
+/** The presets the service offers (`{"data": [...]}`, or a plain array). */
+export async function listPresets(base = 'api/'): Promise<PresetSummary[]> {
+  const response = await fetch(`${base}presets`);
+  if (!response.ok) throw new Error(`the service answered HTTP ${response.status}`);
+  const body = (await response.json()) as unknown;
+  const items = Array.isArray(body)
+    ? body
+    : ((body as Record<string, unknown> | null)?.data ?? (body as Record<string, unknown> | null)?.presets);
+  if (!Array.isArray(items)) throw new Error('the service sent no list of presets');
+  return items.map(asSummary).filter((p): p is PresetSummary => p !== null);
+}
+
+/** The scene of one preset. */
+export async function fetchPreset(slug: string, base = 'api/'): Promise<unknown> {
+  const response = await fetch(`${base}presets/${encodeURIComponent(slug)}`);
+  const body = await response.json().catch(() => null) as unknown;
+  if (!response.ok) throw new Error(serviceMessage(body) ?? `no preset '${slug}' (HTTP ${response.status})`);
+  const scene = (body as { scene?: unknown } | null)?.scene;
+  if (scene === undefined) throw new Error(`the service sent no scene for preset '${slug}'`);
+  return scene;
+}

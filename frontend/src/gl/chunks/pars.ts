@@ -1,0 +1,86 @@
+/**
+ * The uniforms of the fixed-function state, as structs whose fields are the scene format's
+ * (lights[i], material, light_model), placed in eye coordinates on the CPU.
+ */
+
+/** GL_LIGHT0..7: u_lights[i] is scene.lights[i] (disabled or absent: enabled = false). */
+export const lightsPars = /* glsl */ `
+struct Light {
+  bool enabled;
+  vec4 ambient;                  // a_cl
+  vec4 diffuse;                  // d_cl
+  vec4 specular;                 // s_cl
+  vec4 position;                 // eye coordinates: M x position at glLight time; w = 0: directional
+  vec3 spot_direction;           // eye coordinates, unit length
+  float spot_exponent;
+  float spot_cutoff;             // degrees; 180: no spot
+  float spot_cos_cutoff;         // cos(spot_cutoff) rounded to float32 on the CPU, as Mesa
+  float constant_attenuation;    // kc
+  float linear_attenuation;      // kl
+  float quadratic_attenuation;   // kq
+};
+uniform Light u_lights[MAX_LIGHTS];
+`;
+
+/** The two sides' materials (back overrides merged in on the CPU) and glColorMaterial. */
+export const materialPars = /* glsl */ `
+struct Material {
+  vec4 emission;   // e_cm
+  vec4 ambient;    // a_cm
+  vec4 diffuse;    // d_cm (its alpha is the lit alpha)
+  vec4 specular;   // s_cm
+  float shininess; // s
+};
+uniform Material u_material[2];        // [0] front, [1] back
+uniform int u_color_material_mode[2];  // per side: which property the vertex color replaces
+
+#define COLOR_MATERIAL_NONE -1
+#define COLOR_MATERIAL_EMISSION 0
+#define COLOR_MATERIAL_AMBIENT 1
+#define COLOR_MATERIAL_DIFFUSE 2
+#define COLOR_MATERIAL_SPECULAR 3
+#define COLOR_MATERIAL_AMBIENT_AND_DIFFUSE 4
+
+// e_cm, a_cm, d_cm, s_cm, s of one side; glColorMaterial swaps in the vertex color.
+Material materialTerms(Material side, int mode, vec4 vertexColor) {
+  Material mat = side;
+  if (mode == COLOR_MATERIAL_EMISSION) mat.emission = vertexColor;
+  if (mode == COLOR_MATERIAL_AMBIENT || mode == COLOR_MATERIAL_AMBIENT_AND_DIFFUSE) mat.ambient = vertexColor;
+  if (mode == COLOR_MATERIAL_DIFFUSE || mode == COLOR_MATERIAL_AMBIENT_AND_DIFFUSE) mat.diffuse = vertexColor;
+  if (mode == COLOR_MATERIAL_SPECULAR) mat.specular = vertexColor;
+  return mat;
+}
+`;
+
+/** glLightModel, glEnable(GL_LIGHTING). */
+export const lightModelPars = /* glsl */ `
+struct LightModel {
+  vec4 ambient;            // a_cs
+  bool local_viewer;
+  bool two_side;
+  bool separate_specular;  // color_control = separate_specular_color
+};
+uniform LightModel u_light_model;
+uniform bool u_lighting;
+`;
+
+/** The transforms of one object: modelview, normal matrix and the normalize mode. */
+export const transformPars = /* glsl */ `
+uniform mat4 u_modelview;
+uniform mat4 u_projection;
+uniform mat3 u_normal_matrix;   // inverse-transpose of the modelview's upper 3x3
+uniform int u_normal_mode;      // 0: as it is, 1: GL_NORMALIZE, 2: GL_RESCALE_NORMAL
+uniform float u_rescale_factor; // 1 / sqrt(m31^2 + m32^2 + m33^2) of the inverse modelview
+
+#define NORMALS_AS_THEY_ARE 0
+#define NORMALS_NORMALIZE 1
+#define NORMALS_RESCALE 2
+
+// n = inverse-transpose(MV) n, then GL_NORMALIZE, GL_RESCALE_NORMAL or neither.
+vec3 eyeNormal(vec3 normal) {
+  vec3 n = u_normal_matrix * normal;
+  if (u_normal_mode == NORMALS_NORMALIZE) return unit(n);
+  if (u_normal_mode == NORMALS_RESCALE) return n * u_rescale_factor;
+  return n;
+}
+`;

@@ -1,0 +1,243 @@
+/**
+ * The WebGL2 renderer: a scene is data, and drawing it is a function of it. Geometry is uploaded
+ * once per distinct mesh and programs are compiled once per variant; drawing a frame sets uniforms
+ * and issues one draw call per visible object, in array order (painter's order without the depth test).
+ *
+ * Per frame, on the CPU in float64: the view and projection matrices, each light placed in eye
+ * coordinates by the modelview of its frame, each object's modelview, normal matrix and rescale
+ * factor (src/transforms.ts, src/lighting). The GPU does the rest exactly as the fixed-function
+ * pipeline: lighting per vertex (or per fragment), clipping against near and far, rasterization,
+ * GL_LESS depth test, face culling with glFrontFace.
+ */
+import { colorMaterialMode, materialOfSide, placeLight, type MaterialTerms, type Side } from '../lighting';
+import { AssetLoader, buildMesh, meshKey, type Mesh } from '../meshes/build';
+import type { FilledColorMaterial, FilledScene, MeshSpec } from '../scene';
+import { SceneError } from '../scene';
+import { compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, viewMatrix } from '../transforms';
+import { ATTRIBUTES, createGeometry, deleteGeometry, type Geometry } from './geometry';
+import { createProgramInfo, setUniforms, type ProgramInfo, type UniformValue } from './program';
+import { shaderSource, variantFor, type Variant } from './shaders';
+import { newStats, type RenderStats } from './stats';
+
+const MAX_LIGHTS = 8;
+const COLOR_MATERIAL_MODES: Record<FilledColorMaterial['mode'], number> = {
+  emission: 0, ambient: 1, diffuse: 2, specular: 3, ambient_and_diffuse: 4,
+};
+
+/** The WebGL context the lab needs: an opaque RGB framebuffer, no multisampling, kept for snapshots. */
+export const CONTEXT_ATTRIBUTES: WebGLContextAttributes = {
+  alpha: false,
+  antialias: false,
+  depth: true,
+  stencil: false,
+  premultipliedAlpha: false,
+  preserveDrawingBuffer: true,
+  powerPreference: 'high-performance',
+};
+
+export class WebGLUnavailable extends Error {
+  override name = 'WebGLUnavailable';
+}
+
+/** A cache key per mesh description object: inline meshes can be large, so their key is computed once. */
+const keys = new WeakMap<object, string>();
+function keyOf(spec: MeshSpec): string {
+  let key = keys.get(spec);
+  if (key === undefined) {
+    key = meshKey(spec);
+    keys.set(spec, key);
+  }
+  return key;
+}
+
+export class Renderer {
+  readonly gl: WebGL2RenderingContext;
+  readonly stats: RenderStats = newStats();
+  private readonly programs = new Map<Variant, ProgramInfo>();
+  private readonly geometry = new Map<string, Geometry>();
+  private readonly assets: AssetLoader;
+
+  constructor(readonly canvas: HTMLCanvasElement, assets = new AssetLoader()) {
+    const gl = canvas.getContext('webgl2', CONTEXT_ATTRIBUTES);
+    if (gl === null) throw new WebGLUnavailable('this browser gives no WebGL2 context');
+    this.gl = gl;
+    this.assets = assets;
+  }
+
+  private program(variant: Variant): ProgramInfo {
+    let info = this.programs.get(variant);
+    if (info === undefined) {
+      const { vertex, fragment } = shaderSource(variant);
+      info = createProgramInfo(this.gl, vertex, fragment, ATTRIBUTES, this.stats);
+      this.programs.set(variant, info);
+    }
+    return info;
+  }
+
+  /** Compile every variant now (so that a later state change never waits for a compile). */
+  warmUp(): void {
+    for (const v of ['gouraud-smooth', 'gouraud-flat', 'per-fragment'] as const) this.program(v);
+  }
+
+  /**
+   * Make sure the GPU has every mesh of `scene` (fetching assets from the service), and release
+   * the meshes no object uses any more. Rejects with a SceneError naming an asset that cannot be had.
+   */
+  async prepare(scene: FilledScene): Promise<void> {
+    const wanted = new Set<string>();
+    await Promise.all(scene.objects.map(async (obj, k) => {
+      const key = keyOf(obj.mesh);
+      wanted.add(key);
+      if (this.geometry.has(key)) return;
+      let mesh: Mesh | null = buildMesh(obj.mesh);
+      if (mesh === null && 'asset' in obj.mesh) {
+        try {
+          mesh = await this.assets.load(obj.mesh.asset);
+        } catch (err) {
+          throw new SceneError(`objects[${k}].mesh.asset`, err instanceof Error ? err.message : String(err));
+        }
+      }
+      if (mesh !== null && !this.geometry.has(key)) this.geometry.set(key, createGeometry(this.gl, mesh, this.stats));
+    }));
+    for (const [key, g] of this.geometry) {
+      if (!wanted.has(key)) {
+        deleteGeometry(this.gl, g);
+        this.geometry.delete(key);
+      }
+    }
+  }
+
+  /** Whether `draw(scene)` can run now, without uploading or fetching anything. */
+  isPrepared(scene: FilledScene): boolean {
+    return scene.objects.every((obj) => this.geometry.has(keyOf(obj.mesh)));
+  }
+
+  /** Triangles the scene's visible objects draw (before culling and clipping). */
+  triangleCount(scene: FilledScene): number {
+    return scene.objects.reduce((n, o) => n + (o.visible ? this.geometry.get(keyOf(o.mesh))?.triangleCount ?? 0 : 0), 0);
+  }
+
+  /** Draw one frame of `scene` (prepared). */
+  draw(scene: FilledScene): void {
+    const started = performance.now();
+    const gl = this.gl;
+    const { width, height } = scene.viewport;
+    if (this.canvas.width !== width) this.canvas.width = width;
+    if (this.canvas.height !== height) this.canvas.height = height;
+
+    gl.viewport(0, 0, width, height);
+    const [r, g, b] = scene.clear_color.map(to8bitLevel) as [number, number, number];
+    gl.clearColor(r, g, b, 1);
+    gl.clearDepth(1);
+    gl.depthFunc(gl.LESS);
+    gl.depthMask(true);
+    gl.disable(gl.BLEND);
+    gl.disable(gl.DITHER);
+    if (scene.depth_test) gl.enable(gl.DEPTH_TEST);
+    else gl.disable(gl.DEPTH_TEST);
+    if (scene.cull_face === 'none') {
+      gl.disable(gl.CULL_FACE);
+    } else {
+      gl.enable(gl.CULL_FACE);
+      gl.cullFace({ back: gl.BACK, front: gl.FRONT, front_and_back: gl.FRONT_AND_BACK }[scene.cull_face]);
+    }
+    gl.frontFace(scene.front_face === 'ccw' ? gl.CCW : gl.CW);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+
+    const info = this.program(variantFor(scene));
+    gl.useProgram(info.program);
+    const view = viewMatrix(scene);
+    setUniforms(info, this.sceneUniforms(scene, view));
+
+    for (const obj of scene.objects) {
+      if (!obj.visible) continue;
+      const geometry = this.geometry.get(keyOf(obj.mesh));
+      if (geometry === undefined) throw new Error('draw: the scene is not prepared');
+      if (geometry.indexCount === 0) continue;
+      const modelview = multiply(view, compose(obj.transform));
+      setUniforms(info, {
+        u_modelview: modelview,
+        u_normal_matrix: normalMatrix(modelview),
+        u_rescale_factor: rescaleFactor(modelview),
+        ...materialUniforms('front', materialOfSide(obj.material, 'front')),
+        ...materialUniforms('back', materialOfSide(obj.material, 'back')),
+      });
+      gl.bindVertexArray(geometry.vao);
+      if (!geometry.hasColors) gl.vertexAttrib4f(ATTRIBUTES.a_color, ...obj.color);
+      gl.drawElements(gl.TRIANGLES, geometry.indexCount, gl.UNSIGNED_INT, 0);
+      this.stats.drawCalls++;
+    }
+    gl.bindVertexArray(null);
+    this.stats.frames++;
+    this.stats.lastFrameMs = performance.now() - started;
+  }
+
+  /** The uniforms that are the same for every object of the frame. */
+  private sceneUniforms(scene: FilledScene, view: Float64Array): Record<string, UniformValue> {
+    const lm = scene.light_model;
+    const u: Record<string, UniformValue> = {
+      u_projection: projectionMatrix(scene),
+      u_viewport: [scene.viewport.width, scene.viewport.height],
+      u_lighting: scene.lighting,
+      u_two_side_lit: lm.two_side && scene.lighting,
+      u_normal_mode: scene.normalize ? 1 : scene.rescale_normal ? 2 : 0,
+      'u_light_model.ambient': lm.ambient,
+      'u_light_model.local_viewer': lm.local_viewer,
+      'u_light_model.two_side': lm.two_side,
+      'u_light_model.separate_specular': lm.color_control === 'separate_specular_color',
+      'u_color_material_mode[0]': cmMode(scene.color_material, 'front'),
+      'u_color_material_mode[1]': cmMode(scene.color_material, 'back'),
+    };
+    for (let i = 0; i < MAX_LIGHTS; i++) {
+      const light = scene.lights[i];
+      const slot = `u_lights[${i}]`;
+      u[`${slot}.enabled`] = light?.enabled ?? false;
+      if (light === undefined || !light.enabled) continue;
+      const placed = placeLight(light, view);
+      u[`${slot}.ambient`] = placed.ambient;
+      u[`${slot}.diffuse`] = placed.diffuse;
+      u[`${slot}.specular`] = placed.specular;
+      u[`${slot}.position`] = placed.position;
+      u[`${slot}.spot_direction`] = placed.spot_direction;
+      u[`${slot}.spot_exponent`] = placed.spot_exponent;
+      u[`${slot}.spot_cutoff`] = placed.spot_cutoff;
+      u[`${slot}.spot_cos_cutoff`] = placed.spot_cos_cutoff;
+      u[`${slot}.constant_attenuation`] = placed.constant_attenuation;
+      u[`${slot}.linear_attenuation`] = placed.linear_attenuation;
+      u[`${slot}.quadratic_attenuation`] = placed.quadratic_attenuation;
+    }
+    return u;
+  }
+
+  /** The drawing buffer as a PNG data URL. */
+  snapshot(): string {
+    return this.canvas.toDataURL('image/png');
+  }
+}
+
+/**
+ * The clear color as the framebuffer will hold it, k / 255 with k = round(clamp(c, 0, 1) * 255)
+ * rounding ties to even (as the reference's to_8bit), so the GPU's own conversion cannot differ.
+ */
+function to8bitLevel(c: number): number {
+  const x = Math.min(Math.max(c, 0), 1) * 255;
+  let k = Math.round(x);
+  if (k - x === 0.5 && k % 2 === 1) k -= 1; // Math.round rounds halves up; ties go to even
+  return k / 255;
+}
+
+function cmMode(cm: FilledColorMaterial | null, side: Side): number {
+  const mode = colorMaterialMode(cm, side);
+  return mode === null ? -1 : COLOR_MATERIAL_MODES[mode];
+}
+
+function materialUniforms(side: Side, m: MaterialTerms): Record<string, UniformValue> {
+  const slot = `u_material[${side === 'front' ? 0 : 1}]`;
+  return {
+    [`${slot}.emission`]: m.emission,
+    [`${slot}.ambient`]: m.ambient,
+    [`${slot}.diffuse`]: m.diffuse,
+    [`${slot}.specular`]: m.specular,
+    [`${slot}.shininess`]: m.shininess,
+  };
+}

@@ -1,0 +1,128 @@
+"""Frame times of the browser's WebGL2 renderer, in headless Chromium, as the lab's tests run it.
+
+    .venv/bin/python scripts/bench_webgl.py [--triangles 16000 100000] [--frames 30] [--size 512]
+    .venv/bin/python scripts/bench_webgl.py --gpu      # Chromium's own GPU choice instead of SwiftShader
+
+Serves the built app (`npm run build`) with the service on a free loopback port, opens it in
+Debian's Chromium (SwiftShader pinned, as in tests/browser, unless --gpu), and for a lit sphere of
+about each size (3 lights: point, directional, spot) calls `window.lightlab.benchmark()`: frames
+drawn back to back, each waited for with a one-pixel `readPixels`, warm (the programs compiled and
+the mesh uploaded before timing). "drag" changes the first light's diffuse color before every frame,
+as a slider does; its shader compiles and buffer uploads must be 0. Results go to stdout as a
+Markdown table for BENCHMARKS.md ("Browser").
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+DIST = ROOT / "frontend" / "dist"
+SWIFTSHADER = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+COMMON_ARGS = ["--headless", "--no-sandbox", "--disable-background-networking", "--disable-component-update",
+               "--disable-sync", "--no-first-run"]
+
+
+def sphere_scene(triangles: int, size: int, per_fragment: bool) -> dict[str, Any]:
+    """A sphere of about `triangles` triangles (2 * slices * (stacks - 1), slices = 2 * stacks), 3 lights."""
+    stacks = max(2, round(math.sqrt(triangles / 4)))
+    return {
+        "format": "lightlab-scene/1",
+        "viewport": {"width": size, "height": size},
+        "camera": {"eye": [0, 0, 3.2]},
+        "per_fragment_lighting": per_fragment,
+        "lights": [
+            {"position": [2, 2, 3, 1], "diffuse": [0.9, 0.8, 0.7, 1], "specular": [1, 1, 1, 1]},
+            {"position": [-1, 0.5, 1, 0], "diffuse": [0.2, 0.3, 0.6, 1], "specular": [0.5, 0.5, 0.5, 1]},
+            {"position": [0, 3, 0, 1], "spot_direction": [0, -1, 0], "spot_cutoff": 40, "spot_exponent": 8,
+             "diffuse": [0.5, 0.5, 0.5, 1], "linear_attenuation": 0.2},
+        ],
+        "objects": [{"mesh": {"primitive": "sphere", "slices": 2 * stacks, "stacks": stacks},
+                     "material": {"diffuse": [0.3, 0.5, 0.8, 1], "specular": [1, 1, 1, 1], "shininess": 30}}],
+    }
+
+
+def serve() -> tuple[str, Any]:
+    import socket
+
+    import uvicorn
+
+    from lightlab.api import create_app
+    from lightlab.api.config import Settings
+
+    tmp = tempfile.mkdtemp(prefix="lightlab-bench-")
+    app = create_app(Settings(data_dir=Path(tmp), frontend_dir=DIST, render_prestart=False, render_workers=1,
+                              instructor_token="benchmark-token"))
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
+    threading.Thread(target=server.run, daemon=True).start()
+    while not server.started:
+        time.sleep(0.05)
+    return f"http://127.0.0.1:{port}", server
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
+    parser.add_argument("--triangles", type=int, nargs="+", default=[16_000, 100_000])
+    parser.add_argument("--frames", type=int, default=30)
+    parser.add_argument("--size", type=int, default=512, help="viewport width and height")
+    parser.add_argument("--gpu", action="store_true", help="let Chromium pick its GPU backend (no SwiftShader)")
+    args = parser.parse_args(argv)
+    if not (DIST / "index.html").is_file():
+        print("bench_webgl: build the frontend first: npm run build", file=sys.stderr)
+        return 1
+    from playwright.sync_api import sync_playwright
+
+    url, server = serve()
+    chromium_args = COMMON_ARGS + ([] if args.gpu else SWIFTSHADER)
+    version = subprocess.run(["/usr/bin/chromium", "--version"], capture_output=True, text=True).stdout.strip()
+    rows = []
+    with sync_playwright() as p, tempfile.TemporaryDirectory(prefix="lightlab-bench-profile-") as profile:
+        context = p.chromium.launch_persistent_context(profile, executable_path="/usr/bin/chromium", headless=True,
+                                                       args=chromium_args, device_scale_factor=1)
+        page = context.pages[0]
+        page.goto(url + "/")
+        page.evaluate("() => window.lightlab.ready")
+        renderer = page.evaluate("""() => { const gl = document.getElementById('gl-canvas').getContext('webgl2');
+            const info = gl.getExtension('WEBGL_debug_renderer_info');
+            return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER); }""")
+        for triangles in args.triangles:
+            for per_fragment in (False, True):
+                scene = sphere_scene(triangles, args.size, per_fragment)
+                page.evaluate("async (s) => { await window.lightlab.loadScene(s); }", scene)
+                page.evaluate("() => window.lightlab.benchmark({frames: 2})")  # warm-up
+                for vary in (False, True):
+                    r = page.evaluate("(o) => window.lightlab.benchmark(o)", {"frames": args.frames, "vary": vary})
+                    rows.append({"lighting": "per fragment" if per_fragment else "per vertex",
+                                 "mode": "drag" if vary else "static", **r})
+        context.close()
+    server.should_exit = True
+
+    print(f"WebGL2, {args.size}x{args.size}, 3 lights, {args.frames} frames each, warm; {version}; "
+          f"renderer: {renderer}; {platform.machine()}, {platform.system()}")
+    print()
+    print("| triangles | lighting | frames | median ms | p95 ms | min ms | fps (median) | compiles | uploads |")
+    print("|---:|---|---|---:|---:|---:|---:|---:|---:|")
+    for r in rows:
+        fps = 1000 / r["medianMs"] if r["medianMs"] > 0 else math.inf
+        print(f"| {r['triangles']:,} | {r['lighting']} | {r['mode']} | {r['medianMs']:.1f} | {r['p95Ms']:.1f} | "
+              f"{r['minMs']:.1f} | {fps:.1f} | {r['shaderCompiles']} | {r['bufferUploads']} |")
+    print()
+    print(json.dumps(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,33 @@
+"""The shared vectors (tests/vectors/*.json, frontend/src/scene/field-order.gen.json) are what
+scripts/gen_vectors.py makes from the Python reference now: a change to the validator's messages, the
+defaults, the primitives or the lighting equation must be carried to the browser's tests."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _gen_vectors() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("gen_vectors", ROOT / "scripts" / "gen_vectors.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("gen_vectors", module)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_vector_files_are_fresh() -> None:
+    gen = _gen_vectors()
+    stale = [str(p.relative_to(ROOT)) for p in gen.stale_files()]
+    assert not stale, f"stale: {', '.join(stale)}; run `.venv/bin/python scripts/gen_vectors.py`"
+
+
+def test_every_bad_scene_is_bad_and_every_good_scene_is_good() -> None:
+    gen = _gen_vectors()
+    assert len(gen.bad_scene_vectors()) == len(gen.BAD_SCENES)
+    assert len(gen.default_vectors()) == len(gen.GOOD_SCENES)

@@ -15,6 +15,7 @@ export class Lab {
   private frameWaiters: (() => void)[] = [];
   private loads: Promise<unknown> = Promise.resolve();
   private readonly listeners: Listener[] = [];
+  private readonly changeListeners: Listener[] = [];
 
   constructor(readonly renderer: Renderer, initial: FilledScene) {
     this.current = initial;
@@ -29,6 +30,11 @@ export class Lab {
     this.listeners.push(listener);
   }
 
+  /** Call `listener` with every new current scene: whole scenes and single changed values alike. */
+  onSceneChanged(listener: Listener): void {
+    this.changeListeners.push(listener);
+  }
+
   /**
    * Validate `data`, fetch and upload its meshes, make it current and resolve once a frame of it is
    * drawn. A bad scene rejects with its SceneError and leaves the current scene as it was.
@@ -40,6 +46,7 @@ export class Lab {
       await this.renderer.prepare(scene);
       this.current = scene;
       for (const l of this.listeners) l(scene);
+      for (const l of this.changeListeners) l(scene);
       await this.frame();
       return scene;
     };
@@ -61,6 +68,7 @@ export class Lab {
       throw err;
     }
     this.current = next;
+    for (const l of this.changeListeners) l(next);
     if (this.renderer.isPrepared(next)) {
       void this.frame();
     } else {
@@ -88,6 +96,11 @@ export class Lab {
     this.frameWaiters = [];
     if (this.renderer.isPrepared(this.current)) this.renderer.draw(this.current);
     for (const w of waiters) w();
+  }
+
+  /** Resolves once the loads and mesh uploads asked for so far are done (and their frames drawn). */
+  async idle(): Promise<void> {
+    await this.loads;
   }
 
   /** The drawing buffer as a PNG data URL, after any frame that is due. */

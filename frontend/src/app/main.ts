@@ -1,17 +1,18 @@
 /**
- * The student's page: the canvas, the controls, presets, links, readable errors, and the
- * automation interface (`window.lightlab`).
+ * The student's page: the canvas, the controls, presets with their lesson text, links, readable
+ * errors, the comparison with the service's render, and the automation interface (`window.lightlab`).
  */
 import '../style.css';
 import { Renderer } from '../gl/renderer';
 import { parseScene, parseSceneText, SceneError, type FilledScene } from '../scene';
 import { benchmark, type LightlabApi } from './automation';
+import { compareView } from './compare-view';
 import { getAt, h, setAt, type Context } from './controls';
 import { DEFAULT_SCENE } from './default-scene';
 import { Lab } from './lab';
 import { decodeSceneLink, encodeSceneLink, sceneParam } from './links';
 import { buildPanels } from './panels';
-import { fetchPreset, listPresets } from './presets';
+import { fetchPreset, listPresets, type Preset } from './presets';
 
 // eslint-disable-next-line @typescript-eslint/no-unnecessary-type-parameters -- the caller names the element type
 function byId<T extends HTMLElement = HTMLElement>(id: string): T {
@@ -27,6 +28,8 @@ const statsLine = byId<HTMLParagraphElement>('stats');
 const jsonBox = byId<HTMLTextAreaElement>('scene-json');
 const presetMenu = byId<HTMLSelectElement>('presets');
 const titleLine = byId('scene-title');
+const lessonBox = byId('lesson');
+const descriptionLine = byId('scene-description');
 
 /** Show an error where the student sees it; the app stays usable. */
 function showError(context: string, err: unknown): void {
@@ -81,6 +84,19 @@ const ctx: Context = {
   },
 };
 
+/**
+ * The preset the current scene came from, for its lesson text: kept while the student changes the
+ * scene (controls, the JSON editor), dropped when a link or the automation interface loads another.
+ */
+let currentPreset: Preset | null = null;
+
+/** The lesson text: the scene's own description, else that of the preset it came from. */
+function showLesson(): void {
+  const text = lab.scene.description || currentPreset?.description || '';
+  descriptionLine.textContent = text;
+  lessonBox.hidden = text === '';
+}
+
 function showScene(scene: FilledScene): void {
   buildPanels(panels, ctx, scene);
   jsonBox.value = JSON.stringify(scene, null, 2);
@@ -88,13 +104,19 @@ function showScene(scene: FilledScene): void {
   document.title = `${scene.title ? `${scene.title} · ` : ''}Lighting Lab`;
   canvas.style.width = `${scene.viewport.width}px`;
   canvas.style.height = `${scene.viewport.height}px`;
+  showLesson();
 }
 lab.onSceneLoaded(showScene);
 
-/** Load a scene, showing its error (and keeping the current scene) when it is bad. */
-async function loadAndShow(data: unknown, context: string): Promise<FilledScene | null> {
+/**
+ * Load a scene, showing its error (and keeping the current scene) when it is bad. `preset`: the
+ * preset it comes from (null: none); left out, the current one stays (the same scene, changed).
+ */
+async function loadAndShow(data: unknown, context: string, preset?: Preset | null): Promise<FilledScene | null> {
   try {
     const scene = await lab.load(data);
+    if (preset !== undefined) currentPreset = preset;
+    showLesson();
     if (errorBox.dataset.source !== 'link') clearError();
     delete errorBox.dataset.source;
     return scene;
@@ -106,16 +128,19 @@ async function loadAndShow(data: unknown, context: string): Promise<FilledScene 
 
 // ---------------------------------------------------------------- links and presets
 
-async function sceneFromLocation(): Promise<unknown> {
+async function sceneFromLocation(): Promise<{ data: unknown; preset: Preset | null } | null> {
   const encoded = sceneParam(window.location.hash);
-  if (encoded !== null) return parseSceneText(decodeSceneLink(encoded));
+  if (encoded !== null) return { data: parseSceneText(decodeSceneLink(encoded)), preset: null };
   const slug = new URLSearchParams(window.location.search).get('preset');
-  if (slug !== null && slug !== '') return fetchPreset(slug);
+  if (slug !== null && slug !== '') {
+    const preset = await fetchPreset(slug);
+    return { data: preset.scene, preset };
+  }
   return null;
 }
 
 async function openLocation(): Promise<void> {
-  let linked: unknown;
+  let linked: Awaited<ReturnType<typeof sceneFromLocation>>;
   try {
     linked = await sceneFromLocation();
   } catch (err) {
@@ -124,7 +149,7 @@ async function openLocation(): Promise<void> {
     return;
   }
   if (linked === null) return;
-  if ((await loadAndShow(linked, 'The scene in this link cannot be opened')) === null) {
+  if ((await loadAndShow(linked.data, 'The scene in this link cannot be opened', linked.preset)) === null) {
     errorBox.dataset.source = 'link';
   }
 }
@@ -151,8 +176,8 @@ presetMenu.addEventListener('change', () => {
   if (slug === '') return;
   void (async () => {
     try {
-      const scene = await fetchPreset(slug);
-      if ((await loadAndShow(scene, `Preset '${slug}' cannot be opened`)) !== null) {
+      const preset = await fetchPreset(slug);
+      if ((await loadAndShow(preset.scene, `Preset '${slug}' cannot be opened`, preset)) !== null) {
         const url = new URL(window.location.href);
         url.hash = '';
         url.searchParams.set('preset', slug);
@@ -190,6 +215,24 @@ byId<HTMLButtonElement>('reset-json').addEventListener('click', () => {
   jsonBox.value = JSON.stringify(lab.scene, null, 2);
 });
 
+// ---------------------------------------------------------------- the comparison with the service
+
+const compareBox = byId<HTMLDetailsElement>('compare');
+const comparison = compareView(compareBox, {
+  scene: () => lab.scene,
+  capture: async () => {
+    await lab.idle();
+    const scene = lab.scene;
+    return { scene, png: await lab.snapshot() };
+  },
+});
+lab.onSceneChanged(() => { comparison.sceneChanged(); });
+
+byId<HTMLButtonElement>('open-compare').addEventListener('click', () => {
+  compareBox.open = true;
+  compareBox.scrollIntoView({ behavior: 'smooth', block: 'start' });
+});
+
 setInterval(() => {
   const s = renderer.stats;
   statsLine.textContent = `${renderer.triangleCount(lab.scene).toLocaleString('en')} triangles · ${s.frames} frames · `
@@ -209,7 +252,10 @@ const api: LightlabApi = {
   ready,
   loadScene: async (scene: unknown) => {
     try {
-      return await lab.load(scene);
+      const loaded = await lab.load(scene);
+      currentPreset = null;
+      showLesson();
+      return loaded;
     } catch (err) {
       showError('This scene cannot be drawn', err);
       throw err;

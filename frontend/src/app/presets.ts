@@ -1,12 +1,8 @@
 /**
  * Presets from the service: `GET /api/presets` (the list) and `GET /api/presets/{slug}` (one, with
- * its `scene`).
+ * its lesson text, `description`, and its `scene`).
  */
-/** The message of the service's error shape `{"error": {"status", "message", "path"?}}`. */
-export function serviceMessage(body: unknown): string | null {
-  const error = (body as { error?: { message?: unknown } } | null)?.error;
-  return typeof error?.message === 'string' ? error.message : null;
-}
+import { serviceMessage } from './service';
 
 export interface PresetSummary {
   slug: string;
@@ -34,12 +30,23 @@ export async function listPresets(base = 'api/'): Promise<PresetSummary[]> {
   return items.map(asSummary).filter((p): p is PresetSummary => p !== null);
 }
 
-/** The scene of one preset. */
-export async function fetchPreset(slug: string, base = 'api/'): Promise<unknown> {
+/** One preset: its title, its lesson text (what to look at and what to try) and its scene (not validated yet). */
+export interface Preset extends PresetSummary {
+  description: string;
+  scene: unknown;
+}
+
+/** One preset, with its scene. */
+export async function fetchPreset(slug: string, base = 'api/'): Promise<Preset> {
   const response = await fetch(`${base}presets/${encodeURIComponent(slug)}`);
   const body = await response.json().catch(() => null) as unknown;
   if (!response.ok) throw new Error(serviceMessage(body) ?? `no preset '${slug}' (HTTP ${response.status})`);
-  const scene = (body as { scene?: unknown } | null)?.scene;
-  if (scene === undefined) throw new Error(`the service sent no scene for preset '${slug}'`);
-  return scene;
+  const o = (body ?? {}) as Record<string, unknown>;
+  if (o.scene === undefined) throw new Error(`the service sent no scene for preset '${slug}'`);
+  return {
+    slug,
+    title: typeof o.title === 'string' ? o.title : slug,
+    description: typeof o.description === 'string' ? o.description : '',
+    scene: o.scene,
+  };
 }

@@ -1,0 +1,139 @@
+"""The lab's web service (FastAPI): renders, presets, meshes and comparisons, and the browser app at `/`.
+
+`create_app(settings)` builds one application: it runs the database migrations, loads and
+validates the lesson presets and sets up the render pool and cache. `lightlab serve` runs it with
+uvicorn. Routes live in `routes/` (one router per resource), their dependencies in `deps.py`, the
+settings in `config.py`, and every error answers the one JSON shape of `errors.py`.
+"""
+
+from __future__ import annotations
+
+import logging
+import secrets
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from typing import Any
+
+from fastapi import FastAPI
+from fastapi.middleware.cors import CORSMiddleware
+from fastapi.openapi.utils import get_openapi
+
+from .. import __version__
+from ..db import crud
+from ..db.session import make_engine, session_factory, upgrade
+from ..meshes import AssetLibrary
+from ..presets import load_lessons
+from ..scene import Scene
+from .cache import RenderCache
+from .config import Settings
+from .deps import AppState
+from .errors import DESCRIPTIONS, BodyLimitMiddleware, CatchAllMiddleware, ErrorResponse, install_handlers
+from .frontend import install_frontend
+from .meshstore import MeshStore
+from .render_pool import RenderPool
+from .routes import compare, health, meshes, presets, render
+
+log = logging.getLogger("lightlab.api")
+
+DESCRIPTION = """\
+The Lighting Lab service: draws scenes of the lab's format (`shared/spec/scene-format.md`) with the
+`reference` and `opengl` renderers, keeps the lesson presets and the instructors' presets, stores
+uploaded meshes and compares an image of a scene with the server's render of it.
+
+Every error is `{"error": {"status", "message", "path"?}}`; `path` names the bad value (for a scene,
+the JSON path of the first one). Writes to presets need `Authorization: Bearer <instructor token>`.
+"""
+
+UPLOAD_OVERHEAD = 64 * 1024  # multipart boundaries and headers around an uploaded file
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """One application; the database is migrated and the lessons are loaded before this returns."""
+    settings = settings or Settings()
+    token = settings.instructor_token
+    if not token:
+        token = secrets.token_urlsafe(24)
+        log.warning("no instructor token given: generated one for this run: %s", token)
+
+    settings.data_dir.mkdir(parents=True, exist_ok=True)
+    engine = make_engine(settings.sqlalchemy_url)
+    revision = upgrade(engine)
+    log.info("database %s at revision %s", engine.url.render_as_string(hide_password=True), revision)
+    mesh_store = MeshStore(settings.upload_dir)
+    lessons = load_lessons(settings.lessons_dir, assets=AssetLibrary(upload_dir=settings.upload_dir))
+    pool = RenderPool(workers=settings.render_workers, queue=settings.render_queue,
+                      timeout_s=settings.render_timeout_s, upload_dir=settings.upload_dir,
+                      queue_timeout_s=settings.render_queue_timeout_s)
+    state = AppState(settings=settings, instructor_token=token, engine=engine, sessions=session_factory(engine),
+                     database_revision=revision, lessons=lessons, pool=pool,
+                     cache=RenderCache(max_bytes=settings.render_cache_bytes,
+                                       max_entries=settings.render_cache_entries),
+                     meshes=mesh_store)
+
+    with state.sessions() as session:
+        shadowed = [p.slug for p in crud.list_presets(session) if p.slug in lessons.lessons]
+    if shadowed:
+        log.warning("instructor presets hidden by lesson presets of the same slug (rename them): %s",
+                    ", ".join(shadowed))
+
+    @asynccontextmanager
+    async def lifespan(_: FastAPI) -> AsyncIterator[None]:
+        pool.open()
+        if settings.render_prestart:
+            pool.warm_up()
+        try:
+            yield
+        finally:
+            pool.close()
+            engine.dispose()
+
+    app = FastAPI(title="Lighting Lab", version=__version__, description=DESCRIPTION, lifespan=lifespan,
+                  responses={500: {"model": ErrorResponse, "description": "A bug (logged with an incident id)"}})
+    app.state.lightlab = state
+    install_handlers(app)
+    for module in (render, presets, meshes, compare, health):
+        app.include_router(module.router, prefix="/api")
+    install_frontend(app, settings.frontend_dir)
+
+    # Outermost last: CORS headers reach every answer, the 500s and 413s included.
+    app.add_middleware(BodyLimitMiddleware, default=settings.max_body_bytes,
+                       limits={"/api/meshes": settings.max_upload_bytes + UPLOAD_OVERHEAD})
+    app.add_middleware(CatchAllMiddleware)
+    if settings.cors_origins:
+        app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins, allow_credentials=False,
+                           allow_methods=["GET", "POST", "PATCH", "DELETE"],
+                           allow_headers=["Authorization", "Content-Type", "If-None-Match"],
+                           expose_headers=["ETag", "Retry-After", "Location", "X-Lightlab-Cache",
+                                           "X-Current-Version"])
+    app.openapi = lambda: _openapi(app)  # type: ignore[method-assign]
+    return app
+
+
+def _openapi(app: FastAPI) -> dict[str, Any]:
+    """FastAPI's document, with the scene format's schema (and its parts) among the components."""
+    if app.openapi_schema:
+        return app.openapi_schema
+    doc = get_openapi(title=app.title, version=app.version, description=app.description, routes=app.routes)
+    components = doc.setdefault("components", {}).setdefault("schemas", {})
+    scene = Scene.model_json_schema(ref_template="#/components/schemas/{model}")
+    for name, schema in scene.pop("$defs", {}).items():
+        if name in components:
+            raise RuntimeError(f"the scene format's schema {name!r} clashes with the API's")
+        components[name] = schema
+    components["Scene"] = scene
+    # FastAPI's own 422 shape is never answered: every error is an ErrorResponse.
+    for operations in doc.get("paths", {}).values():
+        for operation in operations.values():
+            response = operation.get("responses", {}).get("422")
+            if response and "HTTPValidationError" in str(response.get("content")):
+                operation["responses"]["422"] = {
+                    "description": DESCRIPTIONS[422],
+                    "content": {"application/json": {"schema": {"$ref": "#/components/schemas/ErrorResponse"}}},
+                }
+    for name in ("HTTPValidationError", "ValidationError"):
+        components.pop(name, None)
+    app.openapi_schema = doc
+    return doc
+
+
+__all__ = ["Settings", "create_app"]

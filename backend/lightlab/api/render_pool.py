@@ -1,0 +1,468 @@
+"""The render pool: a bounded set of worker processes that render, compare and load meshes.
+
+The CPU-heavy work of the service (the reference renderer, Mesa through OSMesa, the comparison,
+trimesh parsing an uploaded file) never runs on the event loop, nor in the server's process:
+each job goes to one of `workers` processes, so a job over its time limit can be stopped (its
+worker is killed and replaced), a crash in a native library takes down one worker and not the
+service, and every worker has its own OSMesa context.
+
+Admission is bounded: at most `workers` jobs run and `queue` more wait; a job beyond that is
+refused at once with `PoolSaturatedError` (the service answers 503 with Retry-After), and so is a
+job that waited longer than `queue_timeout_s` (by default the time limit) for a worker. Jobs are
+plain picklable values; a worker answers a value, or one of the errors the routes expect (an
+invalid scene, an unreadable mesh file), or a bug report whose traceback the server logs.
+
+Workers start with the `spawn` method (no fork of a threaded server) and, unless `prestart`,
+only when the first job needs one.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import concurrent.futures
+import contextlib
+import logging
+import math
+import multiprocessing
+import multiprocessing.connection
+import os
+import signal
+import threading
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+log = logging.getLogger("lightlab.render_pool")
+
+START_TIMEOUT_S = 120.0  # a worker importing numpy, trimesh and PyOpenGL on a slow machine
+
+
+# --------------------------------------------------------------------------- jobs
+
+
+@dataclass(frozen=True)
+class RenderJob:
+    """Draw a scene: answers the PNG bytes."""
+
+    scene_json: str
+    renderer: str
+
+
+@dataclass(frozen=True)
+class CompareJob:
+    """Compare an image with the scene drawn by `renderer`: answers (figures dict, heatmap PNG bytes)."""
+
+    scene_json: str
+    image_png: bytes
+    renderer: str
+
+
+@dataclass(frozen=True)
+class MeshJob:
+    """Parse, check and store an uploaded mesh file: answers (id, vertex_count, triangle_count, created)."""
+
+    data: bytes
+    file_type: str
+    max_triangles: int
+
+
+Job = RenderJob | CompareJob | MeshJob
+
+
+# --------------------------------------------------------------------------- errors
+
+
+class PoolError(Exception):
+    """A job that did not give an answer."""
+
+
+class PoolSaturatedError(PoolError):
+    def __init__(self, retry_after_s: int, message: str) -> None:
+        super().__init__(message)
+        self.retry_after_s = retry_after_s
+
+
+class JobTimeoutError(PoolError):
+    pass
+
+
+class WorkerCrashedError(PoolError):
+    pass
+
+
+class JobFailedError(Exception):
+    """The job's own error, from the worker: `kind` is scene | asset | mesh_limit | renderer | image | bug."""
+
+    def __init__(self, kind: str, message: str, path: str = "") -> None:
+        super().__init__(message)
+        self.kind = kind
+        self.message = message
+        self.path = path
+
+
+# --------------------------------------------------------------------------- the worker process
+
+
+@dataclass(frozen=True)
+class WorkerConfig:
+    upload_dir: str | None
+    shipped_dir: str | None = None
+    max_cached_assets: int = 64
+
+
+def _worker_main(conn: multiprocessing.connection.Connection, config: WorkerConfig) -> None:
+    """The loop of one worker process: receive a job, answer ("ok", value) or ("error", kind, message, path)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C stops the server, which stops its workers
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")  # the pool is the parallelism; no thread pool per worker
+    runner = _JobRunner(config)
+    conn.send(("ready", os.getpid()))
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return  # the server went away
+        if job is None:
+            return
+        try:
+            reply: tuple[Any, ...] = ("ok", runner.run(job))
+        except JobFailedError as exc:
+            reply = ("error", exc.kind, exc.message, exc.path)
+        except Exception:
+            reply = ("error", "bug", traceback.format_exc(), "")
+        try:
+            conn.send(reply)
+        except (EOFError, OSError):
+            return
+
+
+class _JobRunner:
+    """What a worker does with each kind of job (imports the renderers once, in the worker)."""
+
+    def __init__(self, config: WorkerConfig) -> None:
+        from ..meshes import AssetLibrary
+
+        self.config = config
+        self._library_type = AssetLibrary
+        self.library = self._new_library()
+        self.assets_seen: set[str] = set()
+
+    def _new_library(self) -> Any:
+        kwargs: dict[str, Any] = {"upload_dir": Path(self.config.upload_dir) if self.config.upload_dir else None}
+        if self.config.shipped_dir:
+            kwargs["shipped_dir"] = Path(self.config.shipped_dir)
+        return self._library_type(**kwargs)
+
+    def run(self, job: Job) -> Any:
+        if isinstance(job, RenderJob):
+            return self.render(job)
+        if isinstance(job, CompareJob):
+            return self.compare(job)
+        if isinstance(job, MeshJob):
+            return self.store_mesh(job)
+        raise TypeError(f"unknown job {type(job).__name__}")
+
+    def _scene(self, scene_json: str) -> Any:
+        from ..scene import SceneError, parse_scene
+        from ..scene.model import AssetMesh
+
+        try:
+            scene = parse_scene(scene_json)
+        except SceneError as exc:
+            raise JobFailedError("scene", exc.message, exc.path) from None
+        names = {o.mesh.asset for o in scene.objects if isinstance(o.mesh, AssetMesh)}
+        self.assets_seen |= names
+        if len(self.assets_seen) > self.config.max_cached_assets:  # keep the library's mesh cache bounded
+            self.library = self._new_library()
+            self.assets_seen = set(names)
+        return scene
+
+    def render(self, job: RenderJob) -> bytes:
+        from ..compare import png_bytes
+        from ..renderers import RendererUnavailable, render_image
+        from ..scene import SceneError
+
+        scene = self._scene(job.scene_json)
+        try:
+            image = render_image(scene, job.renderer, self.library)
+        except SceneError as exc:
+            raise JobFailedError("scene", exc.message, exc.path) from None
+        except RendererUnavailable as exc:
+            raise JobFailedError("renderer", str(exc)) from None
+        return png_bytes(image)
+
+    def compare(self, job: CompareJob) -> tuple[dict[str, Any], bytes]:
+        from ..compare import ImageSizeMismatchError, compare_maps, heatmap, png_bytes, read_png
+        from ..renderers import RendererUnavailable, render_image
+        from ..renderers.reference import render
+        from ..scene import SceneError
+
+        scene = self._scene(job.scene_json)
+        try:
+            other = read_png(job.image_png)
+        except Exception as exc:  # PIL's many decode errors
+            raise JobFailedError("image", f"not a readable PNG ({exc})", "image") from None
+        try:
+            reference = render(scene, self.library)
+            drawn = reference.image if job.renderer == "reference" else render_image(scene, job.renderer,
+                                                                                     self.library)
+            result, maps = compare_maps(drawn, other, reference.coverage_id())
+        except SceneError as exc:
+            raise JobFailedError("scene", exc.message, exc.path) from None
+        except RendererUnavailable as exc:
+            raise JobFailedError("renderer", str(exc)) from None
+        except ImageSizeMismatchError as exc:
+            raise JobFailedError("image", f"{exc} (the scene's viewport, then the image)", "image") from None
+        return result.to_dict(), png_bytes(heatmap(drawn, maps))
+
+    def store_mesh(self, job: MeshJob) -> tuple[str, int, int, bool]:
+        import numpy as np
+
+        from ..meshes import AssetError, load_mesh_file
+        from ..meshes.assets import content_id
+
+        ident = content_id(job.data)
+        upload_dir = Path(self.config.upload_dir) if self.config.upload_dir else None
+        if upload_dir is not None and (upload_dir / f"{ident}.npz").exists():
+            mesh = self.library.resolve(ident)
+            return ident, mesh.vertex_count, mesh.triangle_count, False
+        try:
+            mesh = load_mesh_file(job.data, job.file_type)
+        except AssetError as exc:
+            raise JobFailedError("asset", str(exc)) from None
+        except Exception as exc:  # a hostile file can trip trimesh past load_mesh_file's own checks
+            what = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+            raise JobFailedError("asset", f"cannot read the {job.file_type.upper()} file ({what})") from None
+        if mesh.triangle_count > job.max_triangles:
+            raise JobFailedError("mesh_limit", f"the mesh has {mesh.triangle_count} triangles; "
+                                          f"the limit is {job.max_triangles}")
+        if mesh.indices.size and (int(mesh.indices.min()) < 0 or int(mesh.indices.max()) >= mesh.vertex_count):
+            raise JobFailedError("asset", "the file has triangles whose vertex indices are outside "
+                                          f"0..{mesh.vertex_count - 1}")
+        if not np.all(np.isfinite(mesh.normals)) or (mesh.colors is not None and not np.all(np.isfinite(mesh.colors))):
+            raise JobFailedError("asset", "the file has normals or colors that are NaN or infinite")
+        try:
+            stored_id, stored = self.library.store_upload(job.data, job.file_type)
+        except AssetError as exc:
+            raise JobFailedError("asset", str(exc)) from None
+        return stored_id, stored.vertex_count, stored.triangle_count, True
+
+
+# --------------------------------------------------------------------------- the server's side
+
+
+class _Worker:
+    """One worker process and the server's end of its pipe; used by one job at a time."""
+
+    def __init__(self, config: WorkerConfig) -> None:
+        ctx = multiprocessing.get_context("spawn")
+        self.conn, child = ctx.Pipe(duplex=True)
+        self.process = ctx.Process(target=_worker_main, args=(child, config), daemon=True,
+                                   name="lightlab-render-worker")
+        self.process.start()
+        child.close()
+        self.ready = False
+
+    def wait_ready(self, timeout_s: float) -> None:
+        if self.ready:
+            return
+        try:
+            if not self.conn.poll(timeout_s):
+                raise WorkerCrashedError(f"a render worker did not start within {timeout_s:.0f} s")
+            message = self.conn.recv()
+        except (EOFError, OSError):
+            self.process.join(5.0)
+            raise WorkerCrashedError(f"a render worker failed to start (exit code {self.process.exitcode})") from None
+        if not (isinstance(message, tuple) and message[:1] == ("ready",)):
+            raise WorkerCrashedError(f"a render worker said {message!r} instead of ready")
+        self.ready = True
+
+    def call(self, job: Job, timeout_s: float) -> Any:
+        self.wait_ready(START_TIMEOUT_S)
+        try:
+            self.conn.send(job)
+            if not self.conn.poll(timeout_s):
+                raise JobTimeoutError(f"the job took longer than the time limit of {timeout_s:g} s")
+            reply = self.conn.recv()
+        except (EOFError, OSError, BrokenPipeError):
+            self.process.join(1.0)
+            code = self.process.exitcode
+            how = f"signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+            raise WorkerCrashedError(f"the render worker died ({how})") from None
+        if reply[0] == "ok":
+            return reply[1]
+        _, kind, message, path = reply
+        raise JobFailedError(kind, message, path)
+
+    def stop(self, *, kill: bool) -> None:
+        if not kill and self.process.is_alive():
+            with contextlib.suppress(OSError):
+                self.conn.send(None)
+            self.process.join(2.0)
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join(2.0)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join(2.0)
+        self.conn.close()
+
+
+class RenderPool:
+    """At most `workers` jobs at once, `queue` more waiting; see the module docstring."""
+
+    def __init__(self, *, workers: int, queue: int, timeout_s: float, upload_dir: Path | None,
+                 shipped_dir: Path | None = None, queue_timeout_s: float | None = None) -> None:
+        self.workers = workers
+        self.capacity = workers + queue
+        self.timeout_s = timeout_s
+        self.queue_timeout_s = timeout_s if queue_timeout_s is None else queue_timeout_s
+        self.config = WorkerConfig(upload_dir=str(upload_dir) if upload_dir else None,
+                                   shipped_dir=str(shipped_dir) if shipped_dir else None)
+        self._lock = threading.Lock()
+        self._slots = threading.BoundedSemaphore(workers)
+        self._idle: list[_Worker] = []
+        self._busy: set[_Worker] = set()
+        self._pending = 0
+        self._closed = False
+        self._mean_job_s = 1.0  # moving average of job times, for Retry-After
+        self._executor = self._new_executor()
+        self.completed = 0
+        self.failed = 0
+
+    # ------------------------------------------------------------------ public
+
+    def submit(self, job: Job) -> concurrent.futures.Future[Any]:
+        """Queue `job`; raises `PoolSaturatedError` at once when `workers + queue` jobs are already in."""
+        with self._lock:
+            if self._closed:
+                raise PoolSaturatedError(5, "the server is shutting down")
+            if self._pending >= self.capacity:
+                raise PoolSaturatedError(self._retry_after(), f"the render pool is busy ({self._pending} jobs running "
+                                    "or waiting); try again shortly")
+            self._pending += 1
+        try:
+            future = self._executor.submit(self._run, job)
+        except RuntimeError:  # the executor was shut down in between
+            with self._lock:
+                self._pending -= 1
+            raise PoolSaturatedError(5, "the server is shutting down") from None
+        future.add_done_callback(self._done)
+        return future
+
+    async def run(self, job: Job) -> Any:
+        """`submit` and wait without blocking the event loop; a cancelled waiter does not cancel the job."""
+        return await asyncio.shield(asyncio.wrap_future(self.submit(job)))
+
+    def warm_up(self) -> None:
+        """Start the workers now, in the background, so the first job does not wait for one."""
+        def start() -> None:
+            with self._lock:
+                missing = self.workers - len(self._idle) - len(self._busy)
+            for _ in range(max(missing, 0)):
+                try:
+                    worker = _Worker(self.config)
+                    worker.wait_ready(START_TIMEOUT_S)
+                except Exception:
+                    log.exception("a render worker failed to start")
+                    return
+                with self._lock:
+                    if self._closed or len(self._idle) + len(self._busy) >= self.workers:
+                        worker.stop(kill=False)
+                        return
+                    self._idle.append(worker)
+
+        threading.Thread(target=start, name="lightlab-render-warmup", daemon=True).start()
+
+    def stats(self) -> dict[str, Any]:
+        with self._lock:
+            return {"workers": self.workers, "capacity": self.capacity, "pending": self._pending,
+                    "running_workers": len(self._idle) + len(self._busy), "completed": self.completed,
+                    "failed": self.failed, "timeout_s": self.timeout_s}
+
+    def open(self) -> None:
+        """Take jobs again after `close` (an app whose lifespan runs more than once)."""
+        with self._lock:
+            if self._closed:
+                self._executor = self._new_executor()
+                self._slots = threading.BoundedSemaphore(self.workers)
+                self._closed = False
+
+    def close(self) -> None:
+        """Stop every worker; jobs still running are killed, and new ones refused until `open`."""
+        with self._lock:
+            self._closed = True
+            idle, busy = list(self._idle), list(self._busy)
+            self._idle.clear()
+        for worker in idle:
+            worker.stop(kill=False)
+        for worker in busy:
+            worker.stop(kill=True)
+        self._executor.shutdown(wait=False, cancel_futures=True)
+
+    # ------------------------------------------------------------------ inside
+
+    def _new_executor(self) -> concurrent.futures.ThreadPoolExecutor:
+        return concurrent.futures.ThreadPoolExecutor(max_workers=self.capacity, thread_name_prefix="lightlab-render")
+
+    def _retry_after(self) -> int:
+        waiting = max(self._pending - self.workers + 1, 1)
+        return max(1, min(60, math.ceil(self._mean_job_s * waiting / self.workers)))
+
+    def _done(self, _: concurrent.futures.Future[Any]) -> None:
+        with self._lock:
+            self._pending -= 1
+
+    def _take_worker(self) -> _Worker:
+        with self._lock:
+            worker = self._idle.pop() if self._idle else None
+        if worker is None or not worker.process.is_alive():
+            if worker is not None:
+                worker.stop(kill=True)
+            worker = _Worker(self.config)
+        with self._lock:
+            self._busy.add(worker)
+        return worker
+
+    def _give_back(self, worker: _Worker, healthy: bool) -> None:
+        with self._lock:
+            self._busy.discard(worker)
+            keep = healthy and not self._closed
+            if keep:
+                self._idle.append(worker)
+        if not keep:
+            worker.stop(kill=True)
+
+    def _run(self, job: Job) -> Any:
+        waited = time.monotonic()
+        if not self._slots.acquire(timeout=self.queue_timeout_s):
+            raise PoolSaturatedError(self._retry_after(), "no render worker became free within "
+                                     f"{self.queue_timeout_s:g} s; try again shortly")
+        try:
+            if self._closed:
+                raise PoolSaturatedError(5, "the server is shutting down")
+            worker = self._take_worker()
+            healthy = False
+            started = time.monotonic()
+            try:
+                result = worker.call(job, self.timeout_s)
+                healthy = True
+                return result
+            except JobFailedError as exc:
+                healthy = exc.kind != "bug"
+                raise
+            finally:
+                self._give_back(worker, healthy)
+                elapsed = time.monotonic() - started
+                with self._lock:
+                    self._mean_job_s = 0.8 * self._mean_job_s + 0.2 * elapsed
+                    if healthy:
+                        self.completed += 1
+                    else:
+                        self.failed += 1
+                log.debug("job %s: waited %.3f s, ran %.3f s", type(job).__name__, started - waited, elapsed)
+        finally:
+            self._slots.release()
+

@@ -1,0 +1,53 @@
+"""Reading a multipart/form-data body with the service's limits and error messages."""
+
+from __future__ import annotations
+
+from starlette.datastructures import FormData, UploadFile
+from starlette.requests import Request
+
+from ..errors import ApiError
+
+CHUNK = 1 << 20
+
+
+def is_multipart(request: Request) -> bool:
+    return request.headers.get("content-type", "").lower().startswith("multipart/form-data")
+
+
+async def read_form(request: Request, *, expected: str, max_part_bytes: int) -> FormData:
+    """The form, or 400 saying what the body should be."""
+    if not is_multipart(request):
+        raise ApiError(400, f"the body must be multipart/form-data with {expected}")
+    return await request.form(max_files=4, max_fields=8, max_part_size=max_part_bytes)
+
+
+def text_field(form: FormData, name: str, *, required: bool = True) -> str | None:
+    value = form.get(name)
+    if value is None:
+        if required:
+            raise ApiError(422, f"{name}: is required", name)
+        return None
+    if not isinstance(value, str):
+        raise ApiError(422, f"{name}: must be a text field, not a file", name)
+    return value
+
+
+def file_field(form: FormData, name: str) -> UploadFile:
+    value = form.get(name)
+    if value is None:
+        raise ApiError(422, f"{name}: is required (a file part)", name)
+    if not isinstance(value, UploadFile):
+        raise ApiError(422, f"{name}: must be a file part, not a text field", name)
+    return value
+
+
+async def read_limited(upload: UploadFile, name: str, limit: int) -> bytes:
+    """The file's bytes; 413 past `limit`."""
+    chunks: list[bytes] = []
+    size = 0
+    while chunk := await upload.read(CHUNK):
+        size += len(chunk)
+        if size > limit:
+            raise ApiError(413, f"{name}: the file is larger than the limit of {limit} bytes", name)
+        chunks.append(chunk)
+    return b"".join(chunks)

@@ -1,0 +1,86 @@
+"""`POST /api/compare`: an image of a scene (as the browser drew it) against the server's render of it."""
+
+from __future__ import annotations
+
+import base64
+import io
+from typing import get_args
+
+from fastapi import APIRouter, Request
+from PIL import Image, UnidentifiedImageError
+from starlette.concurrency import run_in_threadpool
+
+from ..deps import StateDep
+from ..errors import ApiError, responses
+from ..render_pool import CompareJob
+from ..scenes import prepare
+from ..schemas import SCENE_REF, CompareResult
+from ._multipart import file_field, read_form, read_limited, text_field
+from ._pool import pool_errors
+from .render import Renderer
+
+router = APIRouter(tags=["compare"])
+
+COMPARE_BODY = {
+    "requestBody": {
+        "required": True,
+        "content": {
+            "multipart/form-data": {
+                "schema": {
+                    "type": "object",
+                    "required": ["scene", "image"],
+                    "properties": {
+                        "scene": {"allOf": [{"$ref": SCENE_REF}],
+                                  "description": "the scene, as JSON text"},
+                        "image": {"type": "string", "format": "binary",
+                                  "description": "a PNG of the scene's viewport size"},
+                        "renderer": {"type": "string", "enum": list(get_args(Renderer)), "default": "reference",
+                                     "description": "the renderer the image is compared with"},
+                    },
+                },
+                "encoding": {"scene": {"contentType": "application/json"}, "image": {"contentType": "image/png"}},
+            }
+        },
+    }
+}
+
+
+def _check_png(data: bytes, width: int, height: int) -> None:
+    """400 for a file that is not a PNG, 422 for one of the wrong size (read from its header only)."""
+    try:
+        with Image.open(io.BytesIO(data)) as im:
+            fmt, size = im.format, im.size
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
+        raise ApiError(400, f"image: not a readable PNG ({exc})", "image") from None
+    if fmt != "PNG":
+        raise ApiError(400, f"image: must be a PNG (got {fmt})", "image")
+    if size != (width, height):
+        raise ApiError(422, f"image: is {size[0]}x{size[1]}, the scene's viewport is {width}x{height}", "image")
+
+
+@router.post(
+    "/compare",
+    summary="Compare an image with the server's render",
+    response_model=CompareResult,
+    responses=responses(400, 413, 422, 501, 503, 504),
+    openapi_extra=COMPARE_BODY,
+)
+async def compare(request: Request, state: StateDep) -> CompareResult:
+    """The spec's comparison of `image` against the scene drawn by `renderer`, with the reference
+    renderer's triangle-id buffer deciding which differences lie on edges, and a diff heatmap."""
+    settings = state.settings
+    form = await read_form(request, expected='a "scene" field (JSON) and an "image" part (PNG)',
+                           max_part_bytes=settings.max_body_bytes)
+    scene_text = text_field(form, "scene")
+    renderer = text_field(form, "renderer", required=False) or "reference"
+    if renderer not in get_args(Renderer):
+        raise ApiError(422, f"renderer: must be one of {', '.join(get_args(Renderer))} (got {renderer!r})",
+                       "renderer")
+    assert scene_text is not None
+    prepared = await run_in_threadpool(prepare, scene_text, renderer=renderer, settings=settings,
+                                       meshes=state.meshes, prefix="scene")
+    image = await read_limited(file_field(form, "image"), "image", settings.max_body_bytes)
+    _check_png(image, prepared.scene.viewport.width, prepared.scene.viewport.height)
+    with pool_errors(scene_prefix="scene"):
+        figures, heatmap_png = await state.pool.run(CompareJob(prepared.canonical, image, renderer))
+    return CompareResult(renderer=renderer, **figures, heatmap_png_base64=base64.b64encode(heatmap_png).decode())

@@ -1,0 +1,94 @@
+"""Meshes: upload a file (stored by content id), and fetch any mesh as the arrays the renderers draw."""
+
+from __future__ import annotations
+
+from pathlib import PurePosixPath
+from typing import Annotated
+
+from fastapi import APIRouter, Path, Request, Response
+from starlette.concurrency import run_in_threadpool
+
+from ...meshes import AssetError
+from ...meshes.assets import FORMATS
+from ..deps import StateDep
+from ..errors import ApiError, responses
+from ..meshstore import NAME_PATTERN
+from ..render_pool import MeshJob
+from ..schemas import MeshData, MeshInfo
+from ._multipart import file_field, read_form, read_limited
+from ._pool import pool_errors
+
+router = APIRouter(prefix="/meshes", tags=["meshes"])
+
+UPLOAD_BODY = {
+    "requestBody": {
+        "required": True,
+        "content": {
+            "multipart/form-data": {
+                "schema": {
+                    "type": "object",
+                    "required": ["file"],
+                    "properties": {
+                        "file": {"type": "string", "format": "binary",
+                                 "description": f"a mesh file; its type from the extension: {', '.join(FORMATS)}"},
+                    },
+                },
+            }
+        },
+    }
+}
+
+
+@router.post(
+    "",
+    summary="Upload a mesh file",
+    status_code=201,
+    response_model=MeshInfo,
+    responses={200: {"model": MeshInfo, "description": "The same file was uploaded before"},
+               201: {"description": "Stored: use it in a scene as `{\"asset\": id}`"},
+               **responses(400, 413, 422, 503, 504)},
+    openapi_extra=UPLOAD_BODY,
+)
+async def upload_mesh(request: Request, state: StateDep, response: Response) -> MeshInfo:
+    """OBJ, STL, PLY, OFF or GLB, read with trimesh and stored under the sha256 of the file. A broken
+    or hostile file, or one over the limits (file size, triangles), gets 400 or 413 saying why."""
+    settings = state.settings
+    form = await read_form(request, expected='a "file" part (the mesh file)', max_part_bytes=64 * 1024)
+    upload = file_field(form, "file")
+    suffix = PurePosixPath(upload.filename or "").suffix.lower().lstrip(".")
+    if not suffix:
+        raise ApiError(400, f"file: the file name must end in its type: .{', .'.join(FORMATS)} "
+                            f"(got {upload.filename!r})", "file")
+    if suffix not in FORMATS:
+        raise ApiError(400, f"file: unsupported mesh format .{suffix} (allowed: .{', .'.join(FORMATS)})", "file")
+    data = await read_limited(upload, "file", settings.max_upload_bytes)
+    if not data:
+        raise ApiError(400, "file: the file is empty", "file")
+    with pool_errors(asset_status=400):
+        ident, vertex_count, triangle_count, created = await state.pool.run(
+            MeshJob(data, suffix, settings.max_upload_triangles))
+    state.meshes.remember(ident, vertex_count, triangle_count)
+    response.status_code = 201 if created else 200
+    response.headers["Location"] = f"/api/meshes/{ident}"
+    return MeshInfo(id=ident, vertex_count=vertex_count, triangle_count=triangle_count)
+
+
+@router.get(
+    "/{name}",
+    summary="A mesh's vertices and triangles",
+    response_model=MeshData,
+    responses={200: {"description": "positions, normals (n, 3), indices (m, 3), colors (n, 4) or null"},
+               **responses(404)},
+)
+async def get_mesh(name: Annotated[str, Path(description="a shipped asset's name (teapot, gem) or an upload's id",
+                                             max_length=200)],
+                   state: StateDep) -> Response:
+    """Exactly the arrays the backend's renderers draw for `{"asset": name}`, so the browser draws the same."""
+    if not NAME_PATTERN.match(name):
+        raise ApiError(404, f"no mesh {name!r} (shipped: {', '.join(state.meshes.shipped_names())}; "
+                            "or the id of an uploaded mesh)")
+    try:
+        body = await run_in_threadpool(state.meshes.json_bytes, name)
+    except AssetError as exc:
+        raise ApiError(404, str(exc)) from None
+    return Response(body, media_type="application/json", headers={"Cache-Control": "public, max-age=3600"})

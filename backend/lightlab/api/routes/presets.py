@@ -1,0 +1,228 @@
+"""Presets: the lessons shipped with the lab (read-only) and the instructors' (in the database).
+
+Reads are open. Writes need the instructor token and name the version they started from; every
+write keeps the earlier versions (`/versions`), and `/rollback` brings an earlier one back as the
+next version. A deleted preset keeps its history and can be restored by a rollback.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Path, Query, Response
+
+from ...db import crud
+from ...db.models import Preset, PresetVersion
+from ...presets import SLUG_MAX, SLUG_PATTERN, Lesson
+from ..deps import AppState, InstructorDep, SessionDep, StateDep
+from ..errors import ApiError, responses
+from ..scenes import check_assets, parse
+from ..schemas import (
+    PresetCreate,
+    PresetPublic,
+    PresetRollback,
+    PresetsPublic,
+    PresetSummary,
+    PresetUpdate,
+    PresetVersionPublic,
+    PresetVersionsPublic,
+    PresetVersionSummary,
+)
+
+router = APIRouter(prefix="/presets", tags=["presets"])
+
+SlugPath = Annotated[str, Path(description="the preset's slug", max_length=200)]
+VersionPath = Annotated[int, Path(description="a version number", ge=1, le=2**31 - 1)]
+WRITE_ERRORS = (400, 401, 403, 413, 422)
+
+
+def _lesson_fields(lesson: Lesson) -> dict[str, Any]:
+    return {"slug": lesson.slug, "title": lesson.title, "description": lesson.description, "author": lesson.author,
+            "tags": lesson.tags, "created": lesson.created, "updated": lesson.updated, "version": 1,
+            "source": "lesson"}
+
+
+def _preset_fields(preset: Preset) -> dict[str, Any]:
+    return {"slug": preset.slug, "title": preset.title, "description": preset.description, "author": preset.author,
+            "tags": list(preset.tags), "created": preset.created, "updated": preset.updated,
+            "version": preset.version, "source": "instructor"}
+
+
+def _full(preset: Preset) -> PresetPublic:
+    return PresetPublic(**_preset_fields(preset), scene=preset.scene)
+
+
+def _valid_slug(slug: str) -> bool:
+    return len(slug) <= SLUG_MAX and re.match(SLUG_PATTERN, slug) is not None
+
+
+def _not_found(slug: str, exc: crud.PresetNotFoundError | None = None) -> ApiError:
+    if exc is not None and exc.deleted is not None:
+        return ApiError(404, f"preset {slug!r} was deleted at {exc.deleted.isoformat()}; its versions are at "
+                             f"/api/presets/{slug}/versions and a rollback restores it")
+    return ApiError(404, f"no preset {slug!r}")
+
+
+def _refuse_lesson(state: AppState, slug: str) -> None:
+    if slug in state.lessons.lessons:
+        raise ApiError(403, f"{slug!r} is a lesson preset shipped with the lab: read-only (create an instructor "
+                            "preset with another slug from its scene)", "slug")
+
+
+def _checked_scene(state: AppState, scene: dict[str, Any]) -> dict[str, Any]:
+    """The scene as given, once it is valid and every asset it names exists (else 422 at `scene.<path>`)."""
+    check_assets(parse(scene, "scene"), state.meshes, "scene")
+    return scene
+
+
+def _stale(exc: crud.StaleVersionError) -> ApiError:
+    return ApiError(409, f"version {exc.expected} is stale: preset {exc.slug!r} is at version {exc.current} now; "
+                         f"reload it and make the edit again from version {exc.current}", "version",
+                    headers={"X-Current-Version": str(exc.current)})
+
+
+# --------------------------------------------------------------------------- reads
+
+
+@router.get("", summary="List the presets", response_model=PresetsPublic)
+def list_presets(state: StateDep, session: SessionDep) -> PresetsPublic:
+    """The lesson presets (`source: "lesson"`), then the instructors' (`source: "instructor"`), each by slug."""
+    lessons = sorted(state.lessons.lessons.values(), key=lambda lesson: lesson.slug)
+    data = [PresetSummary(**_lesson_fields(lesson)) for lesson in lessons]
+    data += [PresetSummary(**_preset_fields(p)) for p in crud.list_presets(session)
+             if p.slug not in state.lessons.lessons]
+    return PresetsPublic(data=data, count=len(data))
+
+
+@router.get("/{slug}", summary="One preset, with its scene", response_model=PresetPublic,
+            responses=responses(404))
+def get_preset(slug: SlugPath, state: StateDep, session: SessionDep) -> PresetPublic:
+    lesson = state.lessons.lessons.get(slug)
+    if lesson is not None:
+        return PresetPublic(**_lesson_fields(lesson), scene=lesson.scene)
+    if not _valid_slug(slug):
+        raise _not_found(slug)
+    try:
+        return _full(crud.get_preset(session, slug=slug))
+    except crud.PresetNotFoundError as exc:
+        raise _not_found(slug, exc) from None
+
+
+def _version_summary(row: PresetVersion) -> PresetVersionSummary:
+    return PresetVersionSummary(version=row.version, action=row.action,
+                                rolled_back_to=row.rolled_back_to, written=row.written, title=row.title)
+
+
+@router.get("/{slug}/versions", summary="The history of an instructor preset", response_model=PresetVersionsPublic,
+            responses=responses(404))
+def list_versions(slug: SlugPath, state: StateDep, session: SessionDep) -> PresetVersionsPublic:
+    """Every version, newest first; a deleted preset's too (a rollback restores it)."""
+    if slug in state.lessons.lessons:
+        raise ApiError(404, f"{slug!r} is a lesson preset: lessons have no history (they change with the lab)")
+    if not _valid_slug(slug):
+        raise _not_found(slug)
+    try:
+        preset = crud.get_preset(session, slug=slug, include_deleted=True)
+        rows = crud.list_versions(session, slug=slug)
+    except crud.PresetNotFoundError:
+        raise _not_found(slug) from None
+    return PresetVersionsPublic(slug=slug, current_version=preset.version, deleted=preset.deleted,
+                                data=[_version_summary(r) for r in rows], count=len(rows))
+
+
+@router.get("/{slug}/versions/{version}", summary="One version of an instructor preset",
+            response_model=PresetVersionPublic, responses=responses(404))
+def get_version(slug: SlugPath, version: VersionPath, session: SessionDep) -> PresetVersionPublic:
+    if not _valid_slug(slug):
+        raise _not_found(slug)
+    try:
+        row = crud.get_version(session, slug=slug, version=version)
+    except crud.PresetNotFoundError:
+        raise _not_found(slug) from None
+    except crud.VersionNotFoundError as exc:
+        raise ApiError(404, f"preset {slug!r} has no version {version} (its versions are 1..{exc.latest})") from None
+    return PresetVersionPublic(**_version_summary(row).model_dump(), slug=row.slug, description=row.description,
+                               author=row.author, tags=list(row.tags), scene=row.scene)
+
+
+# --------------------------------------------------------------------------- writes
+
+
+@router.post("", summary="Create an instructor preset", status_code=201, response_model=PresetPublic,
+             responses=responses(*WRITE_ERRORS, 409))
+def create_preset(body: PresetCreate, _: InstructorDep, state: StateDep, session: SessionDep,
+                  response: Response) -> PresetPublic:
+    """Version 1 of a new preset (or the next version of a deleted one with this slug, keeping its history)."""
+    _refuse_lesson(state, body.slug)
+    content = crud.Content(title=body.title, description=body.description, author=body.author,
+                           tags=list(body.tags), scene=_checked_scene(state, body.scene))
+    try:
+        preset = crud.create_preset(session, slug=body.slug, content=content)
+    except crud.SlugTakenError:
+        raise ApiError(409, f"there is already a preset {body.slug!r}: edit it (PATCH) or choose another slug",
+                       "slug") from None
+    response.headers["Location"] = f"/api/presets/{preset.slug}"
+    return _full(preset)
+
+
+@router.patch("/{slug}", summary="Edit an instructor preset", response_model=PresetPublic,
+              responses=responses(*WRITE_ERRORS, 404, 409))
+def update_preset(slug: SlugPath, body: PresetUpdate, _: InstructorDep, state: StateDep,
+                  session: SessionDep) -> PresetPublic:
+    """Change the fields given; `version` is the version the edit started from (a stale one gets 409 with
+    the current version, in the message and in `X-Current-Version`)."""
+    _refuse_lesson(state, slug)
+    if not _valid_slug(slug):
+        raise _not_found(slug)
+    changes = body.model_dump(exclude_none=True, exclude={"version", "scene"})
+    if body.scene is not None:
+        changes["scene"] = _checked_scene(state, body.scene)
+    if not changes:
+        raise ApiError(422, "nothing to change: give at least one of title, description, author, tags, scene")
+    try:
+        return _full(crud.update_preset(session, slug=slug, expected_version=body.version, changes=changes))
+    except crud.PresetNotFoundError as exc:
+        raise _not_found(slug, exc) from None
+    except crud.StaleVersionError as exc:
+        raise _stale(exc) from None
+
+
+@router.post("/{slug}/rollback", summary="Bring an earlier version back", response_model=PresetPublic,
+             responses=responses(*WRITE_ERRORS, 404, 409))
+def rollback_preset(slug: SlugPath, body: PresetRollback, _: InstructorDep, state: StateDep,
+                    session: SessionDep) -> PresetPublic:
+    """The content of `to_version` becomes the next version (history is never rewritten); restores a
+    deleted preset too."""
+    _refuse_lesson(state, slug)
+    if not _valid_slug(slug):
+        raise _not_found(slug)
+    try:
+        return _full(crud.rollback_preset(session, slug=slug, to_version=body.to_version,
+                                          expected_version=body.version))
+    except crud.PresetNotFoundError:
+        raise _not_found(slug) from None
+    except crud.VersionNotFoundError as exc:
+        raise ApiError(404, f"preset {slug!r} has no version {exc.version} (its versions are 1..{exc.latest})",
+                       "to_version") from None
+    except crud.StaleVersionError as exc:
+        raise _stale(exc) from None
+
+
+@router.delete("/{slug}", summary="Delete an instructor preset", status_code=204, response_class=Response,
+               responses={204: {"description": "Deleted (its history is kept)"},
+                          **responses(401, 403, 404, 409, 422)})
+def delete_preset(slug: SlugPath, _: InstructorDep, state: StateDep, session: SessionDep,
+                  version: Annotated[int | None, Query(ge=1, le=2**31 - 1,
+                                                       description="the version the deletion started from; "
+                                                                   "a stale one gets 409")] = None) -> Response:
+    _refuse_lesson(state, slug)
+    if not _valid_slug(slug):
+        raise _not_found(slug)
+    try:
+        crud.delete_preset(session, slug=slug, expected_version=version)
+    except crud.PresetNotFoundError as exc:
+        raise _not_found(slug, exc) from None
+    except crud.StaleVersionError as exc:
+        raise _stale(exc) from None
+    return Response(status_code=204)

@@ -1,0 +1,64 @@
+"""`POST /api/render`: a scene in, its PNG out, from a cache keyed by the canonical scene."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, Header, Query, Request, Response
+from starlette.concurrency import run_in_threadpool
+
+from ..cache import etag_matches
+from ..deps import StateDep
+from ..errors import responses
+from ..render_pool import RenderJob
+from ..scenes import key_of, prepare
+from ..schemas import SCENE_REF
+from ._pool import pool_errors
+
+router = APIRouter(tags=["render"])
+
+Renderer = Literal["reference", "opengl"]
+
+SCENE_BODY = {
+    "requestBody": {
+        "required": True,
+        "description": "A scene in the lab's format (`shared/spec/scene-format.md`)",
+        "content": {"application/json": {"schema": {"$ref": SCENE_REF}}},
+    }
+}
+
+
+@router.post(
+    "/render",
+    summary="Draw a scene",
+    response_class=Response,
+    responses={
+        200: {"content": {"image/png": {"schema": {"type": "string", "format": "binary"}}},
+              "description": "The frame as an opaque RGB PNG of the viewport's size. `ETag` identifies the scene "
+                             "and renderer; `X-Lightlab-Cache` says hit or miss."},
+        304: {"description": "Not modified: `If-None-Match` named this scene's ETag"},
+        **responses(400, 413, 422, 501, 503, 504),
+    },
+    openapi_extra=SCENE_BODY,
+)
+async def render(
+    request: Request,
+    state: StateDep,
+    renderer: Annotated[Renderer, Query(description="which renderer draws it")] = "reference",
+    if_none_match: Annotated[str | None, Header(description="an ETag from an earlier render")] = None,
+) -> Response:
+    """The scene drawn by `renderer`. Identical scenes (after validation, whatever their key order,
+    spacing or left-out defaults) are drawn once and then served from the cache."""
+    body = await request.body()
+    prepared = await run_in_threadpool(prepare, body, renderer=renderer, settings=state.settings,
+                                       meshes=state.meshes)
+    key = key_of(prepared, renderer)
+    etag = f'"{key}"'
+    headers = {"ETag": etag, "Cache-Control": "no-cache"}
+    if etag_matches(if_none_match, etag):
+        return Response(status_code=304, headers=headers)
+    with pool_errors():
+        png, hit = await state.cache.get_or_create(
+            key, lambda: state.pool.submit(RenderJob(prepared.canonical, renderer)))
+    headers["X-Lightlab-Cache"] = "hit" if hit else "miss"
+    return Response(png, media_type="image/png", headers=headers)

@@ -1,0 +1,186 @@
+"""The service's request and response bodies (pydantic), named as in full-stack-fastapi-template.
+
+`scene` fields are plain JSON objects here, documented in OpenAPI as the scene format's schema
+(`#/components/schemas/Scene`), and validated by `lightlab.scene.parse_scene` in the routes, so that
+an invalid scene gets the validator's own message and JSON path.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Annotated, Any, Literal
+
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, WithJsonSchema
+
+from ..presets import SLUG_MAX, SLUG_PATTERN, TAG_MAX, TAG_PATTERN
+
+SCENE_REF = "#/components/schemas/Scene"
+
+SceneJSON = Annotated[
+    dict[str, Any],
+    # allOf: pydantic would try to resolve a bare $ref among its own definitions
+    WithJsonSchema({"allOf": [{"$ref": SCENE_REF}], "description": "a scene in the lab's format"}),
+]
+Slug = Annotated[str, Field(pattern=SLUG_PATTERN, min_length=1, max_length=SLUG_MAX,
+                            description="lowercase letters, digits and single hyphens: `spot-cutoff`",
+                            examples=["my-spotlight"])]
+Tag = Annotated[str, Field(pattern=TAG_PATTERN, min_length=1, max_length=TAG_MAX)]
+
+
+def _unique(tags: list[str]) -> list[str]:
+    seen: set[str] = set()
+    for i, tag in enumerate(tags):
+        if tag in seen:
+            raise ValueError(f"tag {tag!r} is listed twice (item {i})")
+        seen.add(tag)
+    return tags
+
+
+Tags = Annotated[list[Tag], Field(max_length=20), AfterValidator(_unique)]
+Title = Annotated[str, Field(min_length=1, max_length=200)]
+Description = Annotated[str, Field(max_length=4000)]
+Author = Annotated[str, Field(max_length=200)]
+Version = Annotated[int, Field(ge=1, le=2**31 - 1)]
+Source = Literal["lesson", "instructor"]
+
+
+class Closed(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# --------------------------------------------------------------------------- presets
+
+
+class PresetBase(Closed):
+    title: Title
+    description: Description = ""
+    author: Author = ""
+    tags: Tags = Field(default_factory=list)
+
+
+class PresetCreate(PresetBase):
+    """A new instructor preset."""
+
+    slug: Slug
+    scene: SceneJSON
+
+
+class PresetUpdate(Closed):
+    """An edit: the version it started from, and the fields that change (the others keep their value)."""
+
+    version: Version = Field(description="the version this edit started from; a stale one gets 409")
+    title: Title | None = None
+    description: Description | None = None
+    author: Author | None = None
+    tags: Tags | None = None
+    scene: SceneJSON | None = None
+
+
+class PresetRollback(Closed):
+    """Make an earlier version's content the next version."""
+
+    to_version: Version = Field(description="the version whose content comes back")
+    version: Version = Field(description="the current version (the one this rollback started from)")
+
+
+class PresetSummary(BaseModel):
+    slug: str
+    title: str
+    description: str
+    author: str
+    tags: list[str]
+    created: datetime
+    updated: datetime
+    version: int
+    source: Source = Field(description='"lesson": shipped with the lab, read-only; "instructor": in the database')
+
+
+class PresetPublic(PresetSummary):
+    """A preset with its scene."""
+
+    scene: SceneJSON
+
+
+class PresetsPublic(BaseModel):
+    data: list[PresetSummary]
+    count: int
+
+
+class PresetVersionSummary(BaseModel):
+    version: int
+    action: Literal["create", "update", "rollback", "delete"]
+    rolled_back_to: int | None = Field(description="for a rollback, the version whose content it restored")
+    written: datetime
+    title: str
+
+
+class PresetVersionPublic(PresetVersionSummary):
+    slug: str
+    description: str
+    author: str
+    tags: list[str]
+    scene: SceneJSON
+
+
+class PresetVersionsPublic(BaseModel):
+    slug: str
+    current_version: int
+    deleted: datetime | None
+    data: list[PresetVersionSummary]
+    count: int
+
+
+# --------------------------------------------------------------------------- meshes
+
+
+class MeshInfo(BaseModel):
+    id: str = Field(description="the content id (sha256 of the file) of an upload, or a shipped asset's name")
+    vertex_count: int
+    triangle_count: int
+
+
+class MeshData(MeshInfo):
+    """The arrays every renderer draws, the browser's included: one row per vertex or triangle."""
+
+    positions: list[tuple[float, float, float]]
+    normals: list[tuple[float, float, float]]
+    indices: list[tuple[int, int, int]]
+    colors: list[tuple[float, float, float, float]] | None
+
+
+# --------------------------------------------------------------------------- compare
+
+
+class CompareResult(BaseModel):
+    """The spec's comparison figures of the uploaded image against the server's render."""
+
+    renderer: str = Field(description="the renderer the uploaded image was compared with")
+    agree: bool = Field(description="the spec's verdict")
+    width: int
+    height: int
+    matching_fraction: float = Field(description="the smaller of the two directions")
+    matching_fraction_a: float = Field(description="pixels of the server's render that match the image")
+    matching_fraction_b: float = Field(description="pixels of the image that match the server's render")
+    non_matching: int
+    non_matching_inside: int = Field(description="non-matching pixels inside a triangle (must be 0)")
+    max_channel_difference: int = Field(description="at pixels both cover, in 1/255 steps")
+    mean_absolute_error: float = Field(description="in 1/255 steps")
+    psnr: float | None = Field(description="dB; null for identical images")
+    differing_pixels: int
+    heatmap_png_base64: str = Field(description="the diff heatmap as a base64 PNG")
+
+
+# --------------------------------------------------------------------------- health
+
+
+class Health(BaseModel):
+    status: Literal["ok"]
+    version: str
+    database: str = Field(description="the database's dialect: sqlite or postgresql")
+    database_revision: str | None
+    lessons: int
+    lesson_errors: list[str] = Field(description="lesson files that were skipped, with why")
+    renderers: list[str]
+    render_pool: dict[str, Any]
+    render_cache: dict[str, int]
+    limits: dict[str, int | float]

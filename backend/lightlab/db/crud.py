@@ -1,0 +1,196 @@
+"""Plain keyword-only functions over the preset tables; each write is one transaction.
+
+Concurrency: an edit names the version it started from. The write is a single conditional
+`UPDATE presets ... SET version = version + 1 WHERE slug = :slug AND version = :expected`, so of two
+edits that started from the same version exactly one succeeds and the other gets `StaleVersionError`
+with the version it should start again from. The new version's row in `preset_versions` is
+inserted in the same transaction (its primary key is (slug, version), a second guard), so the
+history never misses a write and a crash leaves the last committed version.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any, cast
+
+from sqlalchemy import CursorResult, Result, insert, select, update
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from .models import Preset, PresetVersion
+
+CONTENT_FIELDS = ("title", "description", "author", "tags", "scene")
+
+
+class PresetNotFoundError(LookupError):
+    def __init__(self, slug: str, deleted: datetime | None = None) -> None:
+        super().__init__(slug)
+        self.slug = slug
+        self.deleted = deleted
+
+
+class VersionNotFoundError(LookupError):
+    def __init__(self, slug: str, version: int, latest: int) -> None:
+        super().__init__(f"{slug} v{version}")
+        self.slug = slug
+        self.version = version
+        self.latest = latest
+
+
+class SlugTakenError(ValueError):
+    def __init__(self, slug: str) -> None:
+        super().__init__(slug)
+        self.slug = slug
+
+
+class StaleVersionError(ValueError):
+    """The edit started from `expected`, the preset is at `current` now."""
+
+    def __init__(self, slug: str, expected: int, current: int) -> None:
+        super().__init__(f"{slug}: version {expected} is stale, the current one is {current}")
+        self.slug = slug
+        self.expected = expected
+        self.current = current
+
+
+@dataclass(frozen=True)
+class Content:
+    """What a preset says (everything but its slug, times and version)."""
+
+    title: str
+    description: str
+    author: str
+    tags: list[str]
+    scene: dict[str, Any]
+
+
+def now() -> datetime:
+    return datetime.now(UTC)
+
+
+def _rowcount(result: Result[Any]) -> int:
+    return cast(CursorResult[Any], result).rowcount
+
+
+def _content_of(row: Preset | PresetVersion) -> dict[str, Any]:
+    return {name: getattr(row, name) for name in CONTENT_FIELDS}
+
+
+def _record(session: Session, preset: Preset, action: str, rolled_back_to: int | None = None) -> None:
+    session.add(PresetVersion(slug=preset.slug, version=preset.version, action=action,
+                              rolled_back_to=rolled_back_to, written=preset.updated, **_content_of(preset)))
+
+
+# --------------------------------------------------------------------------- reads
+
+
+def list_presets(session: Session) -> Sequence[Preset]:
+    return session.scalars(select(Preset).where(Preset.deleted.is_(None)).order_by(Preset.slug)).all()
+
+
+def get_preset(session: Session, *, slug: str, include_deleted: bool = False) -> Preset:
+    preset = session.get(Preset, slug, populate_existing=True)
+    if preset is None or (preset.deleted is not None and not include_deleted):
+        raise PresetNotFoundError(slug, preset.deleted if preset is not None else None)
+    return preset
+
+
+def list_versions(session: Session, *, slug: str) -> Sequence[PresetVersion]:
+    """Every version of a preset, newest first (a deleted preset's too: it can be restored)."""
+    get_preset(session, slug=slug, include_deleted=True)
+    return session.scalars(select(PresetVersion).where(PresetVersion.slug == slug)
+                           .order_by(PresetVersion.version.desc())).all()
+
+
+def get_version(session: Session, *, slug: str, version: int) -> PresetVersion:
+    preset = get_preset(session, slug=slug, include_deleted=True)
+    row = session.get(PresetVersion, (slug, version))
+    if row is None:
+        raise VersionNotFoundError(slug, version, preset.version)
+    return row
+
+
+# --------------------------------------------------------------------------- writes
+
+
+def create_preset(session: Session, *, slug: str, content: Content) -> Preset:
+    """A new preset at version 1, or, where `slug` belongs to a deleted preset, its next version.
+
+    Raises `SlugTakenError` when a preset (not deleted) already has the slug.
+    """
+    stamp = now()
+    fields = {"title": content.title, "description": content.description, "author": content.author,
+              "tags": list(content.tags), "scene": content.scene}
+    # A deleted preset comes back as its next version, keeping its history.
+    revived = _rowcount(session.execute(
+        update(Preset).where(Preset.slug == slug, Preset.deleted.is_not(None))
+        .values(**fields, version=Preset.version + 1, created=stamp, updated=stamp, deleted=None)
+        .execution_options(synchronize_session=False)
+    ))
+    if not revived:
+        try:  # a Core INSERT: a concurrent create of the same slug fails here, on the primary key
+            session.execute(insert(Preset).values(slug=slug, version=1, created=stamp, updated=stamp, deleted=None,
+                                                  **fields))
+        except IntegrityError:
+            session.rollback()
+            raise SlugTakenError(slug) from None
+    preset = get_preset(session, slug=slug)
+    _record(session, preset, "create")
+    session.commit()
+    return preset
+
+
+def _conditional_update(session: Session, *, slug: str, expected_version: int, values: dict[str, Any],
+                        include_deleted: bool = False) -> Preset:
+    """Bump the version from `expected_version` with `values`; raises StaleVersionError or PresetNotFoundError."""
+    where = [Preset.slug == slug, Preset.version == expected_version]
+    if not include_deleted:
+        where.append(Preset.deleted.is_(None))
+    changed = _rowcount(session.execute(
+        update(Preset).where(*where).values(**values, version=Preset.version + 1)
+        .execution_options(synchronize_session=False)
+    ))
+    if changed != 1:
+        session.rollback()
+        current = get_preset(session, slug=slug, include_deleted=include_deleted)  # raises PresetNotFoundError
+        raise StaleVersionError(slug, expected_version, current.version)
+    return get_preset(session, slug=slug, include_deleted=True)
+
+
+def update_preset(session: Session, *, slug: str, expected_version: int, changes: dict[str, Any]) -> Preset:
+    """Change some content fields of a preset (the others keep their value)."""
+    unknown = set(changes) - set(CONTENT_FIELDS)
+    if unknown:
+        raise ValueError(f"not content fields: {sorted(unknown)}")
+    preset = _conditional_update(session, slug=slug, expected_version=expected_version,
+                                 values={**changes, "updated": now()})
+    _record(session, preset, "update")
+    session.commit()
+    return preset
+
+
+def rollback_preset(session: Session, *, slug: str, to_version: int, expected_version: int) -> Preset:
+    """Make the content of version `to_version` the preset's next version (restores a deleted preset too)."""
+    target = get_version(session, slug=slug, version=to_version)  # versions never change: safe to read first
+    content = _content_of(target)
+    session.rollback()  # end the read before the write takes the lock
+    preset = _conditional_update(session, slug=slug, expected_version=expected_version,
+                                 values={**content, "updated": now(), "deleted": None}, include_deleted=True)
+    _record(session, preset, "rollback", rolled_back_to=to_version)
+    session.commit()
+    return preset
+
+
+def delete_preset(session: Session, *, slug: str, expected_version: int | None = None) -> Preset:
+    """Mark a preset deleted (a new version with action "delete"); its history stays."""
+    if expected_version is None:
+        expected_version = get_preset(session, slug=slug).version
+        session.rollback()
+    stamp = now()
+    preset = _conditional_update(session, slug=slug, expected_version=expected_version,
+                                 values={"updated": stamp, "deleted": stamp})
+    _record(session, preset, "delete")
+    session.commit()
+    return preset

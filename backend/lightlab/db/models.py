@@ -1,0 +1,81 @@
+"""The tables: `presets` (the current state of each preset) and `preset_versions` (every state it had).
+
+Every write (create, update, rollback, delete) appends one row to `preset_versions` with the
+whole preset as it is after the write, in the same transaction that changes `presets`: the
+history is complete, and a rollback is itself a new version whose content is an old one's.
+A deleted preset keeps its row (with `deleted` set) and its history, so it can be restored.
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import JSON, DateTime, ForeignKey, Integer, String, Text, TypeDecorator
+from sqlalchemy.engine import Dialect
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
+
+
+class UTCDateTime(TypeDecorator[datetime]):
+    """A timezone-aware UTC datetime on every database (SQLite keeps no zone: it is added back on load)."""
+
+    impl = DateTime(timezone=True)
+    cache_ok = True
+
+    def process_bind_param(self, value: datetime | None, dialect: Dialect) -> datetime | None:
+        if value is None:
+            return None
+        if value.tzinfo is None:
+            raise ValueError("naive datetime: give it a timezone")
+        return value.astimezone(UTC)
+
+    def process_result_value(self, value: datetime | None, dialect: Dialect) -> datetime | None:
+        if value is None:
+            return None
+        return value.replace(tzinfo=UTC) if value.tzinfo is None else value.astimezone(UTC)
+
+
+JSONType = JSON()  # not JSONB: a scene comes back exactly as it was written, key order included
+
+SLUG_LENGTH = 64
+TITLE_LENGTH = 200
+AUTHOR_LENGTH = 200
+
+
+class Base(DeclarativeBase):
+    pass
+
+
+class Preset(Base):
+    """A preset as it is now (its latest version)."""
+
+    __tablename__ = "presets"
+
+    slug: Mapped[str] = mapped_column(String(SLUG_LENGTH), primary_key=True)
+    title: Mapped[str] = mapped_column(String(TITLE_LENGTH))
+    description: Mapped[str] = mapped_column(Text, default="")
+    author: Mapped[str] = mapped_column(String(AUTHOR_LENGTH), default="")
+    tags: Mapped[list[str]] = mapped_column(JSONType, default=list)
+    scene: Mapped[dict[str, Any]] = mapped_column(JSONType)
+    version: Mapped[int] = mapped_column(Integer)
+    created: Mapped[datetime] = mapped_column(UTCDateTime)
+    updated: Mapped[datetime] = mapped_column(UTCDateTime)
+    deleted: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True, default=None)
+
+
+class PresetVersion(Base):
+    """One version of a preset: its whole content after one write."""
+
+    __tablename__ = "preset_versions"
+
+    slug: Mapped[str] = mapped_column(String(SLUG_LENGTH), ForeignKey("presets.slug", ondelete="CASCADE"),
+                                      primary_key=True)
+    version: Mapped[int] = mapped_column(Integer, primary_key=True)
+    action: Mapped[str] = mapped_column(String(16))  # create | update | rollback | delete
+    rolled_back_to: Mapped[int | None] = mapped_column(Integer, nullable=True, default=None)
+    title: Mapped[str] = mapped_column(String(TITLE_LENGTH))
+    description: Mapped[str] = mapped_column(Text, default="")
+    author: Mapped[str] = mapped_column(String(AUTHOR_LENGTH), default="")
+    tags: Mapped[list[str]] = mapped_column(JSONType, default=list)
+    scene: Mapped[dict[str, Any]] = mapped_column(JSONType)
+    written: Mapped[datetime] = mapped_column(UTCDateTime)

@@ -1,0 +1,123 @@
+"""The lesson presets shipped with the lab: one JSON file each in `lessons/`, read-only.
+
+A lesson file holds `slug` (the file's stem), `title`, `description` (what to look at and what to
+try, for a student), `author`, `tags`, `created`, `updated` and `scene` (the spec's scene format).
+`load_lessons` validates every file at start-up: a bad one is reported by its name and skipped,
+and the others still load.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import re
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+from pydantic import AwareDatetime, BaseModel, ConfigDict, Field, ValidationError
+
+from ..meshes import DEFAULT_LIBRARY, AssetLibrary, build_mesh
+from ..scene import Scene, SceneError, parse_scene
+
+LESSONS_DIR = Path(__file__).resolve().parent / "lessons"
+SLUG_PATTERN = r"^[a-z0-9]+(?:-[a-z0-9]+)*$"
+SLUG_MAX = 64
+TAG_PATTERN = SLUG_PATTERN
+TAG_MAX = 40
+
+log = logging.getLogger("lightlab.presets")
+
+
+class LessonFile(BaseModel):
+    """The fields of a lesson file (the scene is validated on its own, with its JSON paths)."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    slug: str = Field(pattern=SLUG_PATTERN, max_length=SLUG_MAX)
+    title: str = Field(min_length=1, max_length=200)
+    description: str = Field(max_length=4000)
+    author: str = Field(max_length=200)
+    tags: list[str] = Field(max_length=20)
+    created: AwareDatetime
+    updated: AwareDatetime
+    scene: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Lesson:
+    slug: str
+    title: str
+    description: str
+    author: str
+    tags: list[str]
+    created: datetime
+    updated: datetime
+    scene: dict[str, Any]  # as written in the file
+    parsed: Scene = field(repr=False)
+    file: str = ""
+
+
+@dataclass
+class LessonSet:
+    """The lessons that loaded, by slug, and `errors`: (file name, why it was skipped)."""
+
+    lessons: dict[str, Lesson] = field(default_factory=dict)
+    errors: list[tuple[str, str]] = field(default_factory=list)
+
+
+def _first_validation_error(exc: ValidationError) -> str:
+    err = exc.errors(include_url=False)[0]
+    path = ".".join(str(p) for p in err["loc"])
+    message = "is required" if err["type"] == "missing" else err["msg"]
+    return f"{path}: {message}" if path else message
+
+
+def load_lesson(path: Path, assets: AssetLibrary = DEFAULT_LIBRARY) -> Lesson:
+    """One lesson file; raises ValueError saying what is wrong (the scene's errors with their path)."""
+    try:
+        raw = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"cannot read it: {exc}") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    if not isinstance(raw, dict):
+        raise ValueError("a lesson file must be a JSON object")
+    try:
+        meta = LessonFile.model_validate_json(json.dumps(raw))
+    except ValidationError as exc:
+        raise ValueError(_first_validation_error(exc)) from None
+    if meta.slug != path.stem:
+        raise ValueError(f'slug: must be the file name without .json ("{path.stem}"), got "{meta.slug}"')
+    for i, tag in enumerate(meta.tags):
+        if not re.match(TAG_PATTERN, tag) or len(tag) > TAG_MAX:
+            raise ValueError(f"tags[{i}]: must be lowercase letters, digits and hyphens (got {tag!r})")
+    try:
+        scene = parse_scene(meta.scene)
+        for k, obj in enumerate(scene.objects):
+            build_mesh(obj.mesh, assets, f"objects[{k}].mesh")  # an asset that does not exist is an error now
+    except SceneError as exc:
+        raise ValueError(f"scene.{exc}" if exc.path else f"scene: {exc}") from None
+    return Lesson(slug=meta.slug, title=meta.title, description=meta.description, author=meta.author,
+                  tags=list(meta.tags), created=meta.created, updated=meta.updated, scene=meta.scene,
+                  parsed=scene, file=path.name)
+
+
+def load_lessons(directory: Path = LESSONS_DIR, assets: AssetLibrary = DEFAULT_LIBRARY) -> LessonSet:
+    """Every `*.json` in `directory`, in name order; a bad file is logged by name and skipped."""
+    result = LessonSet()
+    if not directory.is_dir():
+        log.warning("no lesson presets: %s is not a folder", directory)
+        return result
+    for path in sorted(directory.glob("*.json")):
+        try:
+            lesson = load_lesson(path, assets)
+        except ValueError as exc:
+            log.error("lesson preset %s skipped: %s", path.name, exc)
+            result.errors.append((path.name, str(exc)))
+            continue
+        result.lessons[lesson.slug] = lesson
+    log.info("loaded %d lesson presets from %s%s", len(result.lessons), directory,
+             f" ({len(result.errors)} skipped)" if result.errors else "")
+    return result

@@ -1,0 +1,1 @@
+"""Tests of the lab's web service (`lightlab.api`), mirroring its layout."""

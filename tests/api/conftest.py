@@ -1,0 +1,127 @@
+"""Fixtures of the service's tests: settings on a temporary data folder, apps, clients, databases.
+
+Persistence tests take the `database_url` fixture, which runs each test on SQLite and, when
+`LIGHTLAB_TEST_POSTGRES_URL` names a PostgreSQL server (scripts/postgres.sh starts one in CI), on a
+fresh database of that server too, dropped afterwards.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import uuid
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from fastapi import FastAPI
+from fastapi.testclient import TestClient
+from sqlalchemy.engine import make_url
+
+from lightlab.api import create_app
+from lightlab.api.config import Settings
+
+TOKEN = "test-instructor-token-0123456789"
+AUTH = {"Authorization": f"Bearer {TOKEN}"}
+POSTGRES_URL = os.environ.get("LIGHTLAB_TEST_POSTGRES_URL")
+
+SettingsFactory = Callable[..., Settings]
+
+
+def small_scene(**fields: Any) -> dict[str, Any]:
+    """A quick scene (64 x 48): one lit sphere."""
+    scene: dict[str, Any] = {
+        "format": "lightlab-scene/1",
+        "viewport": {"width": 64, "height": 48},
+        "lights": [{"position": [1, 2, 3, 0]}],
+        "objects": [{"mesh": {"primitive": "sphere", "slices": 16, "stacks": 8},
+                     "material": {"diffuse": [0.2, 0.5, 0.9, 1]}}],
+    }
+    scene.update(fields)
+    return scene
+
+
+def scene_bytes(scene: dict[str, Any]) -> bytes:
+    return json.dumps(scene).encode()
+
+
+def assert_error(response: Any, status: int, path: str | None = None, contains: str | None = None) -> dict[str, Any]:
+    """The response is the service's JSON error with this status (and path, and words in its message)."""
+    assert response.status_code == status, response.text
+    assert response.headers["content-type"].startswith("application/json")
+    body = response.json()
+    assert set(body) == {"error"}, body
+    error = body["error"]
+    assert error["status"] == status
+    assert isinstance(error["message"], str) and error["message"]
+    assert "Traceback" not in error["message"]
+    if path is not None:
+        assert error.get("path") == path, error
+    if contains is not None:
+        assert contains in error["message"], error
+    return dict(error)
+
+
+@pytest.fixture
+def make_settings(tmp_path: Path) -> SettingsFactory:
+    """Settings on `tmp_path/data` (override anything; `database_url=None` is SQLite there)."""
+
+    def make(**overrides: Any) -> Settings:
+        fields: dict[str, Any] = {"data_dir": tmp_path / "data", "instructor_token": TOKEN,
+                                  "render_prestart": False, "render_workers": 1, "render_queue": 4,
+                                  "frontend_dir": tmp_path / "no-frontend"}
+        fields.update(overrides)
+        return Settings(**fields)
+
+    return make
+
+
+@pytest.fixture
+def make_client(make_settings: SettingsFactory) -> Iterator[Callable[..., TestClient]]:
+    """Clients of fresh apps (lifespan running), closed at the end of the test."""
+    opened: list[TestClient] = []
+
+    def make(settings: Settings | None = None, **overrides: Any) -> TestClient:
+        app: FastAPI = create_app(settings or make_settings(**overrides))
+        client = TestClient(app, raise_server_exceptions=False)
+        client.__enter__()
+        opened.append(client)
+        return client
+
+    yield make
+    for client in reversed(opened):
+        client.__exit__(None, None, None)
+
+
+@pytest.fixture
+def client(make_client: Callable[..., TestClient]) -> TestClient:
+    return make_client()
+
+
+def _postgres_database() -> Iterator[str]:
+    """A fresh database on the test server, dropped afterwards."""
+    import psycopg
+
+    assert POSTGRES_URL is not None
+    name = f"lightlab_t_{uuid.uuid4().hex[:12]}"
+    admin = make_url(POSTGRES_URL).set(drivername="postgresql")
+    dsn = admin.render_as_string(hide_password=False)
+    with psycopg.connect(dsn, autocommit=True) as conn:
+        conn.execute(f'CREATE DATABASE "{name}"')
+    try:
+        yield admin.set(database=name).render_as_string(hide_password=False)
+    finally:
+        with psycopg.connect(dsn, autocommit=True) as conn:
+            conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def database_url(request: pytest.FixtureRequest) -> Iterator[str | None]:
+    """None (SQLite in the data folder) or the URL of a fresh PostgreSQL database."""
+    if request.param == "sqlite":
+        yield None
+        return
+    if not POSTGRES_URL:
+        pytest.skip("PostgreSQL: set LIGHTLAB_TEST_POSTGRES_URL (scripts/postgres.sh does, in CI)")
+    yield from _postgres_database()

@@ -81,3 +81,12 @@ def test_a_bad_lesson_file_is_reported_by_name_and_the_rest_load(
 def test_a_missing_lessons_folder_is_no_lessons(make_client: Callable[..., TestClient], tmp_path: Path) -> None:
     client = make_client(lessons_dir=tmp_path / "nowhere")
     assert client.get("/api/presets").json() == {"data": [], "count": 0}
+
+
+def test_a_lesson_scene_carries_the_lesson_text(client: TestClient) -> None:
+    """A shared link or the cross-check gets the scene alone: the lesson text must travel in it."""
+    for summary in client.get("/api/presets").json()["data"]:
+        if summary["source"] != "lesson":
+            continue
+        preset = client.get(f"/api/presets/{summary['slug']}").json()
+        assert preset["scene"]["description"] == preset["description"], summary["slug"]

@@ -218,10 +218,8 @@ class _JobRunner:
         return result.to_dict(), png_bytes(heatmap(drawn, maps))
 
     def store_mesh(self, job: MeshJob) -> tuple[str, int, int, bool]:
-        import numpy as np
-
-        from ..meshes import AssetError, load_mesh_file
-        from ..meshes.assets import content_id
+        from ..meshes import AssetError
+        from ..meshes.assets import MeshTooLargeError, content_id
 
         ident = content_id(job.data)
         upload_dir = Path(self.config.upload_dir) if self.config.upload_dir else None
@@ -229,22 +227,9 @@ class _JobRunner:
             mesh = self.library.resolve(ident)
             return ident, mesh.vertex_count, mesh.triangle_count, False
         try:
-            mesh = load_mesh_file(job.data, job.file_type)
-        except AssetError as exc:
-            raise JobFailedError("asset", str(exc)) from None
-        except Exception as exc:  # a hostile file can trip trimesh past load_mesh_file's own checks
-            what = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
-            raise JobFailedError("asset", f"cannot read the {job.file_type.upper()} file ({what})") from None
-        if mesh.triangle_count > job.max_triangles:
-            raise JobFailedError("mesh_limit", f"the mesh has {mesh.triangle_count} triangles; "
-                                          f"the limit is {job.max_triangles}")
-        if mesh.indices.size and (int(mesh.indices.min()) < 0 or int(mesh.indices.max()) >= mesh.vertex_count):
-            raise JobFailedError("asset", "the file has triangles whose vertex indices are outside "
-                                          f"0..{mesh.vertex_count - 1}")
-        if not np.all(np.isfinite(mesh.normals)) or (mesh.colors is not None and not np.all(np.isfinite(mesh.colors))):
-            raise JobFailedError("asset", "the file has normals or colors that are NaN or infinite")
-        try:
-            stored_id, stored = self.library.store_upload(job.data, job.file_type)
+            stored_id, stored = self.library.store_upload(job.data, job.file_type, job.max_triangles)
+        except MeshTooLargeError as exc:
+            raise JobFailedError("mesh_limit", str(exc)) from None
         except AssetError as exc:
             raise JobFailedError("asset", str(exc)) from None
         return stored_id, stored.vertex_count, stored.triangle_count, True

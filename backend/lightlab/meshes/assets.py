@@ -27,36 +27,51 @@ class AssetError(ValueError):
     """A mesh file that cannot be used; the message says why."""
 
 
-def load_mesh_file(data: bytes, file_type: str) -> Mesh:
+class MeshTooLargeError(AssetError):
+    """A mesh file over the triangle limit."""
+
+
+def load_mesh_file(data: bytes, file_type: str, max_triangles: int | None = None) -> Mesh:
     """Parse a mesh file with trimesh into a `Mesh` (vertex normals from trimesh where it has none).
 
-    Raises `AssetError` for an unsupported type, a broken file or one without triangles.
+    Raises `AssetError` for an unsupported type, a broken or hostile file (indices out of range,
+    NaN or infinite values) or one without triangles, and `MeshTooLargeError` past `max_triangles`.
     """
     kind = file_type.lower().lstrip(".")
     if kind not in FORMATS:
         raise AssetError(f"unsupported mesh format {file_type!r} (allowed: {', '.join(FORMATS)})")
+    what = kind.upper()
     try:
         # Not force="mesh": that drops the normals the file has. A scene (GLB) is flattened with
         # its node transforms applied.
         loaded: object = trimesh.load(io.BytesIO(data), file_type=kind, process=False)
         if isinstance(loaded, trimesh.Scene):
             loaded = loaded.to_geometry() if len(loaded.geometry) else None
-    except Exception as exc:  # trimesh raises many kinds of error for a broken file
-        raise AssetError(f"cannot read the {kind.upper()} file: {exc or type(exc).__name__}") from None
-    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
-        raise AssetError(f"the {kind.upper()} file holds no triangles")
-    positions = np.asarray(loaded.vertices, dtype=np.float64)
-    indices = np.asarray(loaded.faces, dtype=np.int64)
-    if not np.all(np.isfinite(positions)):
-        raise AssetError("the file has vertex positions that are NaN or infinite")
-    normals = np.asarray(loaded.vertex_normals, dtype=np.float64)
-    normals = np.where(np.isfinite(normals), normals, 0.0)
-    colors = None
-    visual = getattr(loaded, "visual", None)
-    if visual is not None and getattr(visual, "kind", None) == "vertex":
-        vc = np.asarray(visual.vertex_colors, dtype=np.float64)
-        if vc.shape == (len(positions), 4):
-            colors = vc / 255.0
+        if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+            raise AssetError(f"the {what} file holds no triangles")
+        positions = np.asarray(loaded.vertices, dtype=np.float64).reshape(-1, 3)
+        indices = np.asarray(loaded.faces, dtype=np.int64).reshape(-1, 3)
+        if max_triangles is not None and len(indices) > max_triangles:
+            raise MeshTooLargeError(f"the mesh has {len(indices)} triangles; the limit is {max_triangles}")
+        if int(indices.min()) < 0 or int(indices.max()) >= len(positions):
+            raise AssetError(f"the {what} file has triangles whose vertex indices are outside "
+                             f"0..{len(positions) - 1}")
+        if not np.all(np.isfinite(positions)):
+            raise AssetError(f"the {what} file has vertex positions that are NaN or infinite")
+        normals = np.asarray(loaded.vertex_normals, dtype=np.float64).reshape(-1, 3)
+        colors = None
+        visual = getattr(loaded, "visual", None)
+        if visual is not None and getattr(visual, "kind", None) == "vertex":
+            vc = np.asarray(visual.vertex_colors, dtype=np.float64)
+            if vc.shape == (len(positions), 4):
+                colors = vc / 255.0
+    except AssetError:
+        raise
+    except Exception as exc:  # trimesh raises many kinds of error for a broken or hostile file
+        detail = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        raise AssetError(f"cannot read the {what} file ({detail})") from None
+    if not np.all(np.isfinite(normals)) or (colors is not None and not np.all(np.isfinite(colors))):
+        raise AssetError(f"the {what} file has normals or colors that are NaN or infinite")
     return Mesh(positions=positions, normals=normals, indices=indices, colors=colors)
 
 
@@ -97,11 +112,11 @@ class AssetLibrary:
         raise AssetError(f"unknown asset {name!r} (shipped: {', '.join(self.shipped_names())}; "
                          "or the id of an uploaded mesh)")
 
-    def store_upload(self, data: bytes, file_type: str) -> tuple[str, Mesh]:
-        """Parse and store an uploaded file under its content id."""
+    def store_upload(self, data: bytes, file_type: str, max_triangles: int | None = None) -> tuple[str, Mesh]:
+        """Parse (see `load_mesh_file`) and store an uploaded file under its content id."""
         if self.upload_dir is None:
             raise AssetError("this library has no upload folder")
-        mesh = load_mesh_file(data, file_type)
+        mesh = load_mesh_file(data, file_type, max_triangles)
         ident = content_id(data)
         self.upload_dir.mkdir(parents=True, exist_ok=True)
         target = self.upload_dir / f"{ident}.npz"

@@ -2,7 +2,8 @@
 
 A lesson file holds `slug` (the file's stem), `title`, `description` (what to look at and what to
 try, for a student), `author`, `tags`, `created`, `updated` and `scene` (the spec's scene format).
-`load_lessons` validates every file at start-up: a bad one is reported by its name and skipped,
+The scene served takes the lesson's description where it has none of its own, so the lesson text
+travels with it. `load_lessons` validates every file at start-up: a bad one is reported by its name and skipped,
 and the others still load.
 """
 
@@ -54,7 +55,7 @@ class Lesson:
     tags: list[str]
     created: datetime
     updated: datetime
-    scene: dict[str, Any]  # as written in the file
+    scene: dict[str, Any]  # as written in the file, with the lesson's description where it has none
     parsed: Scene = field(repr=False)
     file: str = ""
 
@@ -93,14 +94,16 @@ def load_lesson(path: Path, assets: AssetLibrary = DEFAULT_LIBRARY) -> Lesson:
     for i, tag in enumerate(meta.tags):
         if not re.match(TAG_PATTERN, tag) or len(tag) > TAG_MAX:
             raise ValueError(f"tags[{i}]: must be lowercase letters, digits and hyphens (got {tag!r})")
+    # The lesson text travels with the scene (a shared link, the cross-check) unless it has its own.
+    scene_json = meta.scene if meta.scene.get("description") else {**meta.scene, "description": meta.description}
     try:
-        scene = parse_scene(meta.scene)
+        scene = parse_scene(scene_json)
         for k, obj in enumerate(scene.objects):
             build_mesh(obj.mesh, assets, f"objects[{k}].mesh")  # an asset that does not exist is an error now
     except SceneError as exc:
         raise ValueError(f"scene.{exc}" if exc.path else f"scene: {exc}") from None
     return Lesson(slug=meta.slug, title=meta.title, description=meta.description, author=meta.author,
-                  tags=list(meta.tags), created=meta.created, updated=meta.updated, scene=meta.scene,
+                  tags=list(meta.tags), created=meta.created, updated=meta.updated, scene=scene_json,
                   parsed=scene, file=path.name)
 
 

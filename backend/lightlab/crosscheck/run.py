@@ -6,6 +6,7 @@ import json
 import re
 import urllib.request
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -131,14 +132,21 @@ def crosscheck(
     `out_dir/index.html`. Starts a lab when none answers at `base_url`, and stops it after."""
     out_dir.mkdir(parents=True, exist_ok=True)
     results: list[CrossResult] = []
-    with running_lab(base_url) as url:
-        todo = [*scenes, *(preset_scenes(url) if include_presets else [])]
-        with lab_page(url, step_timeout_s) as page:
-            for item in todo:
-                result = check_one(item, page.draw, out_dir, with_opengl)
-                results.append(result)
-                if progress is not None:
-                    progress(result)
+
+    def run() -> None:
+        with running_lab(base_url) as url:
+            todo = [*scenes, *(preset_scenes(url) if include_presets else [])]
+            with lab_page(url, step_timeout_s) as page:
+                for item in todo:
+                    result = check_one(item, page.draw, out_dir, with_opengl)
+                    results.append(result)
+                    if progress is not None:
+                        progress(result)
+
+    # Playwright's sync API refuses a thread that already runs an event loop or another Playwright
+    # session (a test's browser fixture, a notebook, the service): the browser gets a thread of its own.
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="lightlab-crosscheck") as pool:
+        pool.submit(run).result()
     results.sort(key=CrossResult.badness)
     write_report(results, out_dir / "index.html")
     return results

@@ -26,30 +26,12 @@ import time
 from pathlib import Path
 from typing import Any
 
+from benchmark import sphere_scene_json  # scripts/: the same frame as the reference benchmark
+
+from lightlab.crosscheck.browser import HEADLESS_ARGS, SWIFTSHADER_ARGS
+
 ROOT = Path(__file__).resolve().parents[1]
 DIST = ROOT / "frontend" / "dist"
-SWIFTSHADER = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
-COMMON_ARGS = ["--headless", "--no-sandbox", "--disable-background-networking", "--disable-component-update",
-               "--disable-sync", "--no-first-run"]
-
-
-def sphere_scene(triangles: int, size: int, per_fragment: bool) -> dict[str, Any]:
-    """A sphere of about `triangles` triangles (2 * slices * (stacks - 1), slices = 2 * stacks), 3 lights."""
-    stacks = max(2, round(math.sqrt(triangles / 4)))
-    return {
-        "format": "lightlab-scene/1",
-        "viewport": {"width": size, "height": size},
-        "camera": {"eye": [0, 0, 3.2]},
-        "per_fragment_lighting": per_fragment,
-        "lights": [
-            {"position": [2, 2, 3, 1], "diffuse": [0.9, 0.8, 0.7, 1], "specular": [1, 1, 1, 1]},
-            {"position": [-1, 0.5, 1, 0], "diffuse": [0.2, 0.3, 0.6, 1], "specular": [0.5, 0.5, 0.5, 1]},
-            {"position": [0, 3, 0, 1], "spot_direction": [0, -1, 0], "spot_cutoff": 40, "spot_exponent": 8,
-             "diffuse": [0.5, 0.5, 0.5, 1], "linear_attenuation": 0.2},
-        ],
-        "objects": [{"mesh": {"primitive": "sphere", "slices": 2 * stacks, "stacks": stacks},
-                     "material": {"diffuse": [0.3, 0.5, 0.8, 1], "specular": [1, 1, 1, 1], "shininess": 30}}],
-    }
 
 
 def serve() -> tuple[str, Any]:
@@ -86,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     from playwright.sync_api import sync_playwright
 
     url, server = serve()
-    chromium_args = COMMON_ARGS + ([] if args.gpu else SWIFTSHADER)
+    chromium_args = HEADLESS_ARGS + ([] if args.gpu else SWIFTSHADER_ARGS)
     version = subprocess.run(["/usr/bin/chromium", "--version"], capture_output=True, text=True).stdout.strip()
     rows = []
     with sync_playwright() as p, tempfile.TemporaryDirectory(prefix="lightlab-bench-profile-") as profile:
@@ -100,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
             return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER); }""")
         for triangles in args.triangles:
             for per_fragment in (False, True):
-                scene = sphere_scene(triangles, args.size, per_fragment)
+                scene = sphere_scene_json(triangles, args.size, per_fragment)
                 page.evaluate("async (s) => { await window.lightlab.loadScene(s); }", scene)
                 page.evaluate("() => window.lightlab.benchmark({frames: 2})")  # warm-up
                 for vary in (False, True):

@@ -26,13 +26,16 @@ from lightlab.scene import Scene, parse_scene
 from lightlab.scene.model import SphereMesh
 
 
-def sphere_scene(triangles: int) -> Scene:
-    """A sphere of about `triangles` triangles (2 * slices * (stacks - 1), slices = 2 * stacks), 3 lights."""
+def sphere_scene_json(triangles: int, size: int = 512, per_fragment: bool = False) -> dict[str, Any]:
+    """A sphere of about `triangles` triangles (2 * slices * (stacks - 1), slices = 2 * stacks), lit by
+    3 lights (point, directional, spot with attenuation), `size` x `size` pixels; shared with
+    scripts/bench_webgl.py so both benchmarks draw the same frame."""
     stacks = max(2, round(math.sqrt(triangles / 4)))
-    return parse_scene({
+    return {
         "format": "lightlab-scene/1",
-        "viewport": {"width": 512, "height": 512},
+        "viewport": {"width": size, "height": size},
         "camera": {"eye": [0, 0, 3.2]},
+        "per_fragment_lighting": per_fragment,
         "lights": [
             {"position": [2, 2, 3, 1], "diffuse": [0.9, 0.8, 0.7, 1], "specular": [1, 1, 1, 1]},
             {"position": [-1, 0.5, 1, 0], "diffuse": [0.2, 0.3, 0.6, 1], "specular": [0.5, 0.5, 0.5, 1]},
@@ -40,8 +43,12 @@ def sphere_scene(triangles: int) -> Scene:
              "diffuse": [0.5, 0.5, 0.5, 1], "linear_attenuation": 0.2},
         ],
         "objects": [{"mesh": {"primitive": "sphere", "slices": 2 * stacks, "stacks": stacks},
-                     "material": {"diffuse": [0.7, 0.6, 0.5, 1], "specular": [0.8, 0.8, 0.8, 1], "shininess": 32}}],
-    })
+                     "material": {"diffuse": [0.3, 0.5, 0.8, 1], "specular": [1, 1, 1, 1], "shininess": 30}}],
+    }
+
+
+def sphere_scene(triangles: int) -> Scene:
+    return parse_scene(sphere_scene_json(triangles))
 
 
 def timed(fn: Callable[[], Any], repeat: int) -> list[float]:

@@ -27,20 +27,12 @@ import pytest
 from numpy.typing import NDArray
 
 from lightlab.compare import read_png
+from lightlab.crosscheck.browser import CHROMIUM as CHROMIUM_PATH
+from lightlab.crosscheck.browser import CHROMIUM_ARGS
 
 ROOT = Path(__file__).resolve().parents[2]
 DIST = ROOT / "frontend" / "dist"
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
+CHROMIUM = Path(CHROMIUM_PATH)
 FIGURES_KEY = "webgl_figures"
 
 sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is a dev dependency: pip install -e .[dev]")

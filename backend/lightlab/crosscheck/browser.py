@@ -22,11 +22,12 @@ from numpy.typing import NDArray
 from ..compare import read_png
 
 CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
-    "--force-device-scale-factor=1",
-]
+# SwiftShader pinned: the same software rasterizer everywhere, so captures repeat bit for bit.
+SWIFTSHADER_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+# Headless, as root, on a machine whose network is closed (no background connections).
+HEADLESS_ARGS = ["--headless", "--no-sandbox", "--disable-background-networking", "--disable-component-update",
+                 "--disable-sync", "--no-first-run", "--force-device-scale-factor=1"]
+CHROMIUM_ARGS = HEADLESS_ARGS + SWIFTSHADER_ARGS
 
 
 class BrowserError(RuntimeError):

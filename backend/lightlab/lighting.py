@@ -110,27 +110,33 @@ def material_terms(
     return MaterialTerms(shininess=m.shininess, **terms)
 
 
-def _dot(a: F64, b: F64) -> F64:
+def dot(a: F64, b: F64) -> F64:
     """Row-wise dot product of (n, 3) arrays (b may be (3,)): (n,) float64."""
     return np.einsum("...i,...i->...", a, b) if b.ndim == a.ndim else a @ b
 
 
-def _unit(v: F64) -> F64:
-    """Rows of `v` (n, 3) scaled to unit length; a zero row stays zero."""
-    length = np.linalg.norm(v, axis=-1, keepdims=True)
-    unit: F64 = np.divide(v, length, out=np.zeros_like(v), where=length > 0)
-    return unit
+def length(v: F64) -> F64:
+    """Row lengths of `v` (n, 3): (n,) float64."""
+    lengths: F64 = np.sqrt(np.einsum("...i,...i->...", v, v))
+    return lengths
+
+
+def unit(v: F64, lengths: F64 | None = None) -> F64:
+    """Rows of `v` (n, 3) scaled to unit length (`lengths` (n,) if known); a zero row stays zero."""
+    n = (length(v) if lengths is None else lengths)[..., None]
+    scaled: F64 = np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+    return scaled
 
 
 def vertex_to_light(light: EyeLight, P: F64) -> tuple[F64, F64 | None]:
     """L, the unit vector from each point to the light, `(n, 3)`, and the distance d `(n,)`
     (None for a directional light, whose L is the unit vector along its xyz)."""
     if light.is_directional:
-        L = _unit(light.position[None, :3])
+        L = unit(light.position[None, :3])
         return np.broadcast_to(L, P.shape), None
     to_light = light.position[:3] / light.position[3] - P
-    d = np.linalg.norm(to_light, axis=-1)
-    return _unit(to_light), d
+    d = length(to_light)
+    return unit(to_light, d), d
 
 
 def attenuation(light: EyeLight, d: F64 | None, n_points: int) -> F64:
@@ -149,7 +155,7 @@ def spot_effect(light: EyeLight, L: F64) -> F64:
     """
     if light.spot_cutoff == 180:
         return np.ones(len(L))
-    t = _dot(-L, light.spot_direction)
+    t = dot(-L, light.spot_direction)
     cos_cutoff = float(np.float32(np.cos(np.radians(light.spot_cutoff))))
     inside = t > cos_cutoff
     return np.where(inside, np.power(np.maximum(t, 0.0), light.spot_exponent), 0.0)
@@ -157,8 +163,8 @@ def spot_effect(light: EyeLight, L: F64) -> F64:
 
 def half_vector(L: F64, P: F64, local_viewer: bool) -> F64:
     """h = unit(L + (0,0,1)), or unit(L + unit(-P)) with a local viewer: (n, 3)."""
-    to_eye = _unit(-P) if local_viewer else np.array([0.0, 0.0, 1.0])
-    return _unit(L + to_eye)
+    to_eye = unit(-P) if local_viewer else np.array([0.0, 0.0, 1.0])
+    return unit(L + to_eye)
 
 
 def ambient_term(mat: MaterialTerms, light: EyeLight) -> F64:
@@ -208,8 +214,8 @@ def light_points(
         L, d = vertex_to_light(light, P)
         att_spot = attenuation(light, d, count) * spot_effect(light, L)
         h = half_vector(L, P, light_model.local_viewer)
-        n_dot_L = _dot(n, L)
-        n_dot_h = _dot(n, h)
+        n_dot_L = dot(n, L)
+        n_dot_h = dot(n, h)
         specular = specular_term(n_dot_L, n_dot_h, mat, light)
         primary += att_spot[:, None] * (ambient_term(mat, light) + diffuse_term(n_dot_L, mat, light))
         if separate:

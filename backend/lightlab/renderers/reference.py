@@ -15,7 +15,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ..lighting import EyeLight, light_points, material_terms, place_lights
+from ..lighting import EyeLight, light_points, material_terms, place_lights, unit
 from ..meshes import DEFAULT_LIBRARY, AssetLibrary, Mesh, build_mesh
 from ..raster.clipping import clip_near_far
 from ..raster.rasterize import (
@@ -65,9 +65,7 @@ def eye_normals(normals: F64, modelview: F64, scene: Scene) -> F64:
     """n = inverse-transpose(MV) n, then GL_NORMALIZE, GL_RESCALE_NORMAL or neither: (n, 3)."""
     n = normals @ normal_matrix(modelview).T
     if scene.normalize:
-        length = np.linalg.norm(n, axis=1, keepdims=True)
-        unit: F64 = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
-        return unit
+        return unit(n)
     if scene.rescale_normal:
         return n * rescale_factor(modelview)
     return n
@@ -208,9 +206,7 @@ def _light_fragments(scene: Scene, drawn: list[LitObject], lights: list[EyeLight
     """The `per_fragment_lighting` extension: the equation at each pixel, with the eye position
     and normal interpolated perspective-correctly and the normal renormalized."""
     P = interpolate([o.P for o in drawn])
-    N = interpolate([o.N for o in drawn])
-    length = np.linalg.norm(N, axis=1, keepdims=True)
-    N = np.divide(N, length, out=np.zeros_like(N), where=length > 0)
+    N = unit(interpolate([o.N for o in drawn]))
     colors = interpolate([o.colors for o in drawn])
     primary = np.zeros((len(P), 4))
     secondary = np.zeros((len(P), 3))

@@ -180,8 +180,7 @@ def _fragment_colors(scene: Scene, drawn: list[LitObject], lights: list[EyeLight
         # equal at the three vertices stays exactly that value (sum_k omega_k v_k is off by an ulp,
         # which flips round(c * 255) for colors such as 0.9 or 0.5 that sit on a .5 tie).
         base = at_triangle[:, 0]
-        offsets: F64 = np.einsum("fk,fkc->fc", omega[:, 1:], at_triangle[:, 1:] - base[:, None])
-        return base + offsets
+        return base + omega[:, 1:2] * (at_triangle[:, 1] - base) + omega[:, 2:3] * (at_triangle[:, 2] - base)
 
     if scene.per_fragment_lighting and scene.lighting and not flat:
         primary, secondary = _light_fragments(scene, drawn, lights, group, use_back,

@@ -29,7 +29,7 @@ _lightlab_pg_main() {
     # The package's own cluster is not wanted: this script makes its own.
     $sudo mkdir -p /etc/postgresql-common/createcluster.d
     echo "create_main_cluster = false" | $sudo tee /etc/postgresql-common/createcluster.d/lightlab.conf >/dev/null
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends postgresql >/dev/null
+    $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends postgresql >/dev/null
     bindir=$(_lightlab_pg_bindir)
   fi
   if [ -z "$bindir" ]; then

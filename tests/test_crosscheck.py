@@ -77,3 +77,27 @@ def test_cli_exits_1_when_a_scene_disagrees(tmp_path: Path, capsys: pytest.Captu
     assert "FAIL not-a-scene: invalid scene: viewport.width: must be in [1, 2048] (got 0)" in out
     assert "1 of 2 scenes agree" in out
     assert (tmp_path / "report" / "index.html").exists()
+
+
+def test_an_instructor_preset_with_an_uploaded_mesh_agrees(tmp_path: Path) -> None:
+    """The reference draws the very arrays the lab served the browser, uploads included."""
+    import httpx
+    import trimesh
+
+    from lightlab.crosscheck.server import running_lab
+
+    token = os.environ.get("LIGHTLAB_INSTRUCTOR_TOKEN", "crosscheck")
+    with running_lab(None) as url:
+        ply = trimesh.creation.icosphere(subdivisions=2).export(file_type="ply")
+        upload = httpx.post(f"{url}/api/meshes", files={"file": ("ball.ply", ply)}, timeout=60)
+        assert upload.status_code in (200, 201), upload.text
+        scene = {"format": "lightlab-scene/1", "viewport": {"width": 96, "height": 96},
+                 "lights": [{"position": [1, 2, 3, 0]}],
+                 "objects": [{"mesh": {"asset": upload.json()["id"]}, "material": {"diffuse": [0.9, 0.5, 0.2, 1]}}]}
+        created = httpx.post(f"{url}/api/presets", headers={"Authorization": f"Bearer {token}"}, timeout=60,
+                             json={"slug": "uploaded-ball", "title": "An uploaded ball", "scene": scene})
+        assert created.status_code == 201, created.text
+        results = crosscheck([], tmp_path, base_url=url, include_presets=True)
+    ball = next(r for r in results if r.name == "preset uploaded-ball")
+    assert ball.agree, ball.error or [c.summary() for c in ball.comparisons.values()]
+    assert set(ball.comparisons) == {"browser", "opengl"}

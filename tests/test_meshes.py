@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -479,3 +480,18 @@ def test_load_mesh_file_vertex_colors(kind: str) -> None:
 
 def test_load_mesh_file_without_colors_has_none() -> None:
     assert load_mesh_file(exported("off"), "off").colors is None
+
+
+def test_concurrent_uploads_of_one_file_store_one_good_mesh(tmp_path: Path) -> None:
+    """Two workers storing the same upload at once must not share a temporary file."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    data = trimesh.creation.icosphere(subdivisions=2).export(file_type="ply")
+    library = AssetLibrary(upload_dir=tmp_path)
+    with ThreadPoolExecutor(max_workers=8) as pool:
+        results = list(pool.map(lambda _: library.store_upload(data, "ply"), range(16)))
+    ids = {ident for ident, _ in results}
+    assert len(ids) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"{ids.pop()}.npz"]  # no temporary left
+    fresh = AssetLibrary(upload_dir=tmp_path).resolve(results[0][0])
+    assert fresh.triangle_count == 320

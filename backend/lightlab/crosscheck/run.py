@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import re
+import urllib.error
+import urllib.parse
 import urllib.request
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
@@ -11,7 +13,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..compare import Comparison, compare_maps, heatmap, png_bytes
+from ..meshes import AssetError, AssetLibrary, Mesh
 from ..renderers import RendererUnavailable
 from ..renderers.reference import render
 from ..scene import SceneError, parse_scene
@@ -57,6 +62,31 @@ class CrossResult:
         return (1 if not self.agree else 2, worst.matching_fraction, -inside)
 
 
+class LabAssets(AssetLibrary):
+    """The shipped assets, and the lab's uploaded meshes fetched from its mesh endpoint, so the
+    reference draws exactly the arrays the browser was served."""
+
+    def __init__(self, base_url: str) -> None:
+        super().__init__()
+        self.base_url = base_url
+
+    def _load(self, name: str) -> Mesh:
+        try:
+            return super()._load(name)
+        except AssetError:
+            pass
+        try:
+            with urllib.request.urlopen(f"{self.base_url}/api/meshes/{urllib.parse.quote(name)}",
+                                        timeout=60) as response:
+                data = json.load(response)
+        except (urllib.error.URLError, OSError, ValueError) as exc:
+            raise AssetError(f"unknown asset {name!r}: the lab does not serve it ({exc})") from None
+        colors = None if data.get("colors") is None else np.asarray(data["colors"], dtype=np.float64)
+        return Mesh(positions=np.asarray(data["positions"], dtype=np.float64).reshape(-1, 3),
+                    normals=np.asarray(data["normals"], dtype=np.float64).reshape(-1, 3),
+                    indices=np.asarray(data["indices"], dtype=np.int64).reshape(-1, 3), colors=colors)
+
+
 def _slug(name: str) -> str:
     return re.sub(r"[^a-zA-Z0-9_.-]+", "-", name).strip("-") or "scene"
 
@@ -74,12 +104,13 @@ def preset_scenes(base_url: str) -> list[CrossScene]:
     return scenes
 
 
-def check_one(item: CrossScene, draw: Callable[[dict[str, Any]], Any], out: Path, with_opengl: bool) -> CrossResult:
+def check_one(item: CrossScene, draw: Callable[[dict[str, Any]], Any], out: Path, with_opengl: bool,
+              assets: AssetLibrary) -> CrossResult:
     result = CrossResult(item.name, item.source)
     stem = _slug(item.name)
     try:
         scene = parse_scene(item.scene)
-        reference = render(scene)
+        reference = render(scene, assets)
     except SceneError as exc:
         result.error = f"invalid scene: {exc}"
         return result
@@ -99,7 +130,7 @@ def check_one(item: CrossScene, draw: Callable[[dict[str, Any]], Any], out: Path
             try:
                 from ..renderers.opengl import render_opengl
 
-                others["opengl"] = render_opengl(scene)
+                others["opengl"] = render_opengl(scene, assets)
                 _save(out, result, "opengl", f"{stem}.opengl.png", png_bytes(others["opengl"]))
             except RendererUnavailable as exc:
                 result.notes.append(f"opengl skipped: {exc}")
@@ -136,9 +167,10 @@ def crosscheck(
     def run() -> None:
         with running_lab(base_url) as url:
             todo = [*scenes, *(preset_scenes(url) if include_presets else [])]
+            assets = LabAssets(url)
             with lab_page(url, step_timeout_s) as page:
                 for item in todo:
-                    result = check_one(item, page.draw, out_dir, with_opengl)
+                    result = check_one(item, page.draw, out_dir, with_opengl, assets)
                     results.append(result)
                     if progress is not None:
                         progress(result)

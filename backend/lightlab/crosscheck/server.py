@@ -12,6 +12,7 @@ import urllib.error
 import urllib.request
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 
 
 def lab_is_up(base_url: str) -> bool:
@@ -39,17 +40,20 @@ def running_lab(base_url: str | None, start_timeout_s: float = 60.0) -> Iterator
     with tempfile.TemporaryDirectory(prefix="lightlab-crosscheck-") as data_dir:
         env = {**os.environ, "LIGHTLAB_INSTRUCTOR_TOKEN": os.environ.get("LIGHTLAB_INSTRUCTOR_TOKEN", "crosscheck")}
         env.pop("DATABASE_URL", None)  # a throwaway SQLite database in data_dir
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "lightlab.cli", "serve", "--port", str(port), "--data-dir", data_dir,
-             "--log-level", "warning"],
-            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-        )
+        log_path = Path(data_dir) / "lab.log"
+        # The lab's output goes to a file: a pipe nobody reads would fill up and block the lab.
+        with log_path.open("w", encoding="utf-8") as log:
+            proc = subprocess.Popen(
+                [sys.executable, "-m", "lightlab.cli", "serve", "--port", str(port), "--data-dir", data_dir,
+                 "--log-level", "warning"],
+                env=env, stdout=log, stderr=subprocess.STDOUT,
+            )
         try:
             deadline = time.monotonic() + start_timeout_s
             while not lab_is_up(url):
                 if proc.poll() is not None:
-                    err = proc.stderr.read() if proc.stderr else ""
-                    raise RuntimeError(f"the lab exited while starting (code {proc.returncode}): {err.strip()}")
+                    tail = log_path.read_text(encoding="utf-8", errors="replace").strip().splitlines()[-5:]
+                    raise RuntimeError(f"the lab exited while starting (code {proc.returncode}): {' / '.join(tail)}")
                 if time.monotonic() > deadline:
                     raise RuntimeError(f"the lab did not answer at {url} within {start_timeout_s:.0f} s")
                 time.sleep(0.2)

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import hashlib
 import io
+import os
 import re
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -121,12 +123,17 @@ class AssetLibrary:
         self.upload_dir.mkdir(parents=True, exist_ok=True)
         target = self.upload_dir / f"{ident}.npz"
         if not target.exists():
-            tmp = target.with_suffix(".tmp.npz")
             arrays = {"positions": mesh.positions, "normals": mesh.normals, "indices": mesh.indices}
             if mesh.colors is not None:
                 arrays["colors"] = mesh.colors
-            np.savez(tmp, **arrays)  # type: ignore[arg-type]
-            tmp.replace(target)  # atomic: a crash never leaves half a mesh under its id
+            # A temporary file of its own per write (two uploads of one file may race), made
+            # durable, then renamed: a crash never leaves half a mesh under its id.
+            with tempfile.NamedTemporaryFile(dir=self.upload_dir, prefix=f".{ident}.", suffix=".npz",
+                                             delete=False) as tmp:
+                np.savez(tmp, **arrays)  # type: ignore[arg-type]
+                tmp.flush()
+                os.fsync(tmp.fileno())
+            os.replace(tmp.name, target)
         self._cache[ident] = mesh
         return ident, mesh
 

@@ -790,3 +790,41 @@ def test_window_edges_on_pixel_centers_in_a_render() -> None:
     expected = np.zeros((8, 8), dtype=bool)
     expected[7 - 4:7 - 0, 1:5] = True  # window y 1..4 -> image rows 6..3
     np.testing.assert_array_equal(covered(result), expected)
+
+
+def _brute_force_cover(fixed: NDArray[np.int64], width: int, height: int) -> set[tuple[int, int, int]]:
+    """Every pixel center tested against every edge function: the rule itself, slowly."""
+    covered = set()
+    py, px = np.mgrid[0:height, 0:width]
+    cx, cy = px * 256 + 128, py * 256 + 128
+    for t, tri in enumerate(fixed):
+        area = (tri[1, 0] - tri[0, 0]) * (tri[2, 1] - tri[0, 1]) - (tri[2, 0] - tri[0, 0]) * (tri[1, 1] - tri[0, 1])
+        if area == 0:
+            continue
+        v = tri if area > 0 else tri[[0, 2, 1]]
+        inside = np.ones((height, width), dtype=bool)
+        for i in range(3):
+            (x0, y0), (x1, y1) = v[i], v[(i + 1) % 3]
+            dx, dy = x1 - x0, y1 - y0
+            e = dx * (cy - y0) - dy * (cx - x0)
+            owns = dy < 0 or (dy == 0 and dx > 0)
+            inside &= (e > 0) | ((e == 0) & owns)
+        covered |= {(t, int(x), int(y)) for y, x in zip(*np.nonzero(inside), strict=True)}
+    return covered
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_cover_equals_the_edge_function_rule_pixel_by_pixel(seed: int) -> None:
+    """Random triangles, many with vertices on pixel centers or edges on the pixel grid, some
+    degenerate or reaching past the viewport: `cover` finds exactly the brute-force pixel set."""
+    rng = np.random.default_rng(seed)
+    width, height = 23, 17
+    n = 60
+    on_grid = rng.integers(-4, 28, size=(n, 3, 2)) * 256 + 128  # vertices on pixel centers
+    anywhere = rng.integers(-6 * 256, 30 * 256, size=(n, 3, 2))
+    fixed = np.where(rng.random((n, 1, 1)) < 0.5, on_grid, anywhere).astype(np.int64)
+    fixed[:5, 2] = fixed[:5, 1]  # degenerate
+    frags = cover(fixed, width, height)
+    got = {(int(t), int(x), int(y)) for t, x, y in zip(frags.triangle, frags.x, frags.y, strict=True)}
+    assert len(got) == len(frags.triangle)  # no pixel twice for one triangle
+    assert got == _brute_force_cover(fixed, width, height)

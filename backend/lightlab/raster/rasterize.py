@@ -8,8 +8,9 @@ coordinates). That is what Mesa's llvmpipe does (measured); the spec says "top-l
 which is this rule read in the y-down coordinates of the buffer's memory (row 0 = y_w 0). Seen in
 the image, whose row 0 is the top, the owned edges are the left and the bottom ones.
 
-Triangles are binned by the power-of-two size of their pixel bounding box and each bin is tested
-at once over a `(triangles, height, width)` grid, in chunks that bound memory.
+Each triangle is walked row by row over its pixel bounding box: on a row, each edge function is
+linear in x, so solving it exactly in integers gives the covered span [left, right] of the row
+without testing every candidate pixel.
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ from numpy.typing import NDArray
 
 SUBPIXEL = 256  # llvmpipe's FIXED_ONE: 8 bits of subpixel precision
 _HALF = SUBPIXEL // 2
-_CHUNK = 1 << 21  # candidate pixels evaluated at once
 
 
 @dataclass(frozen=True)
@@ -72,12 +72,19 @@ class Fragments:
     y: NDArray[np.int64]
 
 
-def _ceil_pow2(n: NDArray[np.int64]) -> NDArray[np.int64]:
-    return np.left_shift(1, np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64))
+def _ceil_offset(num: NDArray[np.int64], den: NDArray[np.int64], ceil: NDArray[np.bool_]) -> NDArray[np.int64]:
+    """`num` (int64, any shape) offset so that `(num + n) // den` is the exact ceil((num + n) / den)
+    where `ceil` is true (the floor where it is false), for any integer n and den != 0."""
+    # ceil(a / b) = floor((a + b - 1) / b) for b > 0 and floor((a + b + 1) / b) for b < 0.
+    adjusted: NDArray[np.int64] = num + np.where(ceil, den - np.sign(den), 0)
+    return adjusted
 
 
 def cover(fixed: NDArray[np.int64], width: int, height: int) -> Fragments:
-    """Pixel centers covered by each snapped triangle `(t, 3, 2) int64`; degenerate ones cover none."""
+    """Pixel centers covered by each snapped triangle `(t, 3, 2) int64`; degenerate ones cover none.
+
+    Fragments come triangle by triangle, each triangle's bottom row first and each row left to right.
+    """
     area = signed_area(fixed)
     ccw = np.where((area < 0)[:, None, None], fixed[:, [0, 2, 1]], fixed)  # orient every triangle counter-clockwise
     keep = np.nonzero(area != 0)[0]
@@ -88,46 +95,55 @@ def cover(fixed: NDArray[np.int64], width: int, height: int) -> Fragments:
     dy = np.roll(Y, -1, axis=1) - Y
     c = dy * X - dx * Y
     owns = (dy < 0) | ((dy == 0) & (dx > 0))  # left edge, or bottom edge: centers on it are inside
-    bias = owns.astype(np.int64)  # E + 1 > 0 <=> E >= 0 for an owning edge
 
+    # Edge i holds the centers (cx, cy) with E = dx*cy - dy*cx + c > -owns, i.e. (all integers)
+    # dy*cx <= rhs = dx*cy + c + owns - 1. With cx = 256*px + 128 that bounds the pixel column
+    # exactly: px <= floor(num / den) for dy > 0 (a right bound), px >= ceil(num / den) for dy < 0
+    # (a left bound), num = rhs - 128*dy, den = 256*dy. A horizontal edge (dy = 0) bounds the row
+    # instead: dx*cy >= -(c + owns - 1), with cy = 256*py + 128 likewise.
+    const = c + owns - 1 - _HALF * dy  # (k, 3): num = dx*cy + const
+    horizontal = dy == 0
+    h_num = -(c + owns - 1) - _HALF * dx  # (k, 3): dx > 0: py >= ceil(h_num / (256 dx)), dx < 0: py <= floor
+    h_den = np.where(horizontal, SUBPIXEL * dx, 1)
+    h_q = _ceil_offset(h_num, h_den, dx > 0) // h_den
     x0 = np.clip(-((-(X.min(axis=1) - _HALF)) // SUBPIXEL), 0, width)
     x1 = np.clip((X.max(axis=1) - _HALF) // SUBPIXEL, -1, width - 1)
     y0 = np.clip(-((-(Y.min(axis=1) - _HALF)) // SUBPIXEL), 0, height)
     y1 = np.clip((Y.max(axis=1) - _HALF) // SUBPIXEL, -1, height - 1)
-    bw, bh = x1 - x0 + 1, y1 - y0 + 1
-    visible = (bw > 0) & (bh > 0)
-    bin_w, bin_h = _ceil_pow2(bw), _ceil_pow2(bh)
+    y0 = np.maximum(y0, np.where(horizontal & (dx > 0), h_q, 0).max(axis=1))
+    y1 = np.minimum(y1, np.where(horizontal & (dx < 0), h_q, height).min(axis=1))
+    rows_per = np.maximum(y1 - y0 + 1, 0) * (x1 >= x0)  # (k,) rows of each triangle to walk
 
-    tri_parts, x_parts, y_parts = [], [], []
-    members = np.nonzero(visible)[0]
-    # Group the visible triangles by bin (log2 width, log2 height) with one sort.
-    key = (np.log2(bin_w[members]).astype(np.int64) << 8) | np.log2(bin_h[members]).astype(np.int64)
-    by_bin = np.argsort(key, kind="stable")
-    members, key = members[by_bin], key[by_bin]
-    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]]) if len(key) else np.zeros(0, dtype=np.int64)
-    stops = np.append(starts[1:], len(key)) if len(key) else starts
-    for start, stop in zip(starts, stops, strict=True):
-        group = members[start:stop]
-        gw, gh = int(bin_w[group[0]]), int(bin_h[group[0]])
-        per_chunk = max(1, _CHUNK // (gw * gh))
-        for chunk_start in range(0, len(group), per_chunk):
-            g = group[chunk_start:chunk_start + per_chunk]
-            px = x0[g, None] + np.arange(gw)[None, :]  # (n, gw)
-            py = y0[g, None] + np.arange(gh)[None, :]  # (n, gh)
-            cx = (px * SUBPIXEL + _HALF)[:, None, :]  # (n, 1, gw) sample positions, fixed point
-            cy = (py * SUBPIXEL + _HALF)[:, :, None]  # (n, gh, 1)
-            inside = (px <= x1[g, None])[:, None, :] & (py <= y1[g, None])[:, :, None]
-            for e in range(3):
-                edge = dx[g, e, None, None] * cy - dy[g, e, None, None] * cx + c[g, e, None, None]
-                inside &= edge + bias[g, e, None, None] > 0
-            t, iy, ix = np.nonzero(inside)
-            tri_parts.append(keep[g[t]])
-            x_parts.append(px[t, ix])
-            y_parts.append(py[t, iy])
-    if not tri_parts:
-        empty = np.zeros(0, dtype=np.int64)
-        return Fragments(empty, empty, empty)
-    return Fragments(np.concatenate(tri_parts), np.concatenate(x_parts), np.concatenate(y_parts))
+    # Every triangle has one or two left-bounding and one or two right-bounding edges; each gets
+    # two slots of each kind (an edge in both when it is the only one), so that every row computes
+    # the same four bounds. Slot columns are contiguous (k,) arrays.
+    rank = np.argsort(np.sign(dy), axis=1, kind="stable")  # (k, 3): edges by dy < 0, = 0, > 0
+    n_left = (dy < 0).sum(axis=1)
+    rows_k = np.arange(len(keep))
+    slots = [rank[:, 0], rank[rows_k, n_left - 1], rank[:, 2], rank[rows_k, 1 + (dy[rows_k, rank[:, 1]] <= 0)]]
+
+    # One entry per (triangle, row): `r` names the triangle, `py` the row.
+    r = np.repeat(rows_k, rows_per)
+    first_row = np.cumsum(rows_per) - rows_per
+    py = np.arange(len(r)) - np.repeat(first_row - y0, rows_per)
+    cy = py * SUBPIXEL + _HALF  # (rows,) sample y, fixed point
+
+    bounds = []
+    for s, e in enumerate(slots):
+        den_k = SUBPIXEL * dy[rows_k, e]
+        const_k = _ceil_offset(const[rows_k, e], den_k, np.full(len(keep), s < 2))
+        q = dx[rows_k, e][r] * cy
+        q += const_k[r]
+        q //= den_k[r]
+        bounds.append(q)
+    left = np.maximum(np.maximum(bounds[0], bounds[1]), x0[r])
+    right = np.minimum(np.minimum(bounds[2], bounds[3]), x1[r])
+    count = np.maximum(right - left + 1, 0)  # (rows,) covered pixels of each row
+
+    # Expand the row spans [left, right] into fragments.
+    first = np.cumsum(count) - count
+    x = np.arange(int(count.sum())) - np.repeat(first - left, count)
+    return Fragments(np.repeat(keep[r], count), x, np.repeat(py, count))
 
 
 def barycentric_planes(xy: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -158,10 +174,19 @@ def linear_plane(planes: NDArray[np.float64], values: NDArray[np.float64]) -> ND
 def at_centers(plane: NDArray[np.float64], frags: Fragments, which: NDArray[np.int64] | slice = slice(None)) -> (
         NDArray[np.float64]):
     """A plane `(t, ..., 3)` evaluated at the pixel centers of the fragments `which`: (f, ...)."""
-    p = plane[frags.triangle[which]]
-    x = (frags.x[which] + 0.5).reshape((-1,) + (1,) * (p.ndim - 2))
-    y = (frags.y[which] + 0.5).reshape((-1,) + (1,) * (p.ndim - 2))
-    value: NDArray[np.float64] = p[..., 0] * x + p[..., 1] * y + p[..., 2]
+    tri = frags.triangle[which]
+    shape = (-1,) + (1,) * (plane.ndim - 2)
+    x = (frags.x[which] + 0.5).reshape(shape)
+    y = (frags.y[which] + 0.5).reshape(shape)
+    # Each coefficient gathered from its own contiguous (t, ...) column, then a*x + b*y + c in
+    # that order, in place.
+    a, b, c = (np.ascontiguousarray(plane[..., k]) for k in range(3))
+    value: NDArray[np.float64] = np.take(a, tri, axis=0)
+    value *= x
+    by = np.take(b, tri, axis=0)
+    by *= y
+    value += by
+    value += np.take(c, tri, axis=0)
     return value
 
 

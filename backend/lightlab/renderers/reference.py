@@ -172,28 +172,39 @@ def _fragment_colors(scene: Scene, drawn: list[LitObject], lights: list[EyeLight
     omega = np.einsum("fi,fik->fk", mu, clip_weights)  # weights over the original triangle's vertices
     flat = scene.shade_model == "flat"
 
-    def interpolate(at_triangle: F64) -> F64:
-        """(f, k) values at the fragments from their values (f, 3, k) at the triangle's vertices."""
+    def interpolate(per_vertex: F64, rows: NDArray[np.int64]) -> F64:
+        """(f, k) values at the fragments from values (n, k) per vertex; `rows` (f, 3) int64 picks
+        each fragment's three vertices."""
         if flat:
-            return at_triangle[:, 2]  # the provoking vertex of GL_TRIANGLES is the last
+            return np.take(per_vertex, rows[:, 2], axis=0)  # the provoking vertex of GL_TRIANGLES is the last
         # v0 + sum_k omega_k (v_k - v0), the plane-equation form of llvmpipe's setup: an attribute
         # equal at the three vertices stays exactly that value (sum_k omega_k v_k is off by an ulp,
         # which flips round(c * 255) for colors such as 0.9 or 0.5 that sit on a .5 tie).
-        base = at_triangle[:, 0]
-        return base + omega[:, 1:2] * (at_triangle[:, 1] - base) + omega[:, 2:3] * (at_triangle[:, 2] - base)
+        # One contiguous (f, k) gather per vertex and in-place updates: the same operations in the
+        # same order as base + omega_1 (v_1 - base) + omega_2 (v_2 - base), without temporaries.
+        base = np.take(per_vertex, rows[:, 0], axis=0)
+        value = np.take(per_vertex, rows[:, 1], axis=0)
+        value -= base
+        value *= omega[:, 1:2]
+        value += base  # (base + omega_1 (v_1 - base)): addition commutes exactly
+        term = np.take(per_vertex, rows[:, 2], axis=0)
+        term -= base
+        term *= omega[:, 2:3]
+        value += term
+        return value
 
     if scene.per_fragment_lighting and scene.lighting and not flat:
         primary, secondary = _light_fragments(scene, drawn, lights, group, use_back,
-                                              lambda per_vertex: interpolate(np.concatenate(per_vertex)[corners]))
+                                              lambda per_vertex: interpolate(np.concatenate(per_vertex), corners))
     else:
-        # Per vertex, the front and the back (primary RGB, secondary RGB): (n, 2, 6); each fragment
-        # gathers the side its triangle shows.
+        # Per vertex, the front and the back (primary RGB, secondary RGB): rows 2v and 2v + 1 of
+        # (2n, 6); each fragment gathers the side its triangle shows.
         sides = np.concatenate([
             np.stack([np.concatenate([o.front[0][:, :3], o.front[1]], axis=1),
                       np.concatenate([o.back[0][:, :3], o.back[1]], axis=1)], axis=1)
             for o in drawn
-        ])
-        lit = interpolate(sides[corners, use_back.astype(np.int64)[:, None]])  # (f, 6)
+        ]).reshape(-1, 6)
+        lit = interpolate(sides, 2 * corners + use_back[:, None])  # (f, 6)
         primary, secondary = lit[:, :3], lit[:, 3:]
     # The color sum: the secondary (separate specular) color is added after interpolation.
     return np.clip(primary[:, :3] + secondary, 0.0, 1.0)

@@ -8,14 +8,17 @@ import { parseScene, SceneError, validateScene, type FilledScene } from '../scen
 import { Renderer } from '../gl/renderer';
 
 type Listener = (scene: FilledScene) => void;
+type FailureListener = (err: unknown) => void;
+interface FrameWaiter { resolve: () => void; reject: (err: unknown) => void }
 
 export class Lab {
   private current: FilledScene;
   private pendingFrame = 0;
-  private frameWaiters: (() => void)[] = [];
+  private frameWaiters: FrameWaiter[] = [];
   private loads: Promise<unknown> = Promise.resolve();
   private readonly listeners: Listener[] = [];
   private readonly changeListeners: Listener[] = [];
+  private readonly failureListeners: FailureListener[] = [];
 
   constructor(readonly renderer: Renderer, initial: FilledScene) {
     this.current = initial;
@@ -36,8 +39,21 @@ export class Lab {
   }
 
   /**
+   * Call `listener` when a frame or mesh upload that nobody awaits fails (one asked for by `apply`);
+   * a failing `load` rejects instead.
+   */
+  onFailure(listener: FailureListener): void {
+    this.failureListeners.push(listener);
+  }
+
+  private failed(err: unknown): void {
+    for (const l of this.failureListeners) l(err);
+  }
+
+  /**
    * Validate `data`, fetch and upload its meshes, make it current and resolve once a frame of it is
-   * drawn. A bad scene rejects with its SceneError and leaves the current scene as it was.
+   * drawn. A bad scene rejects with its SceneError and leaves the current scene as it was; a frame
+   * that cannot be drawn rejects with the renderer's error.
    * Loads run one after another, in call order.
    */
   load(data: unknown): Promise<FilledScene> {
@@ -62,7 +78,7 @@ export class Lab {
    */
   apply(next: FilledScene): SceneError | null {
     try {
-      validateScene(next);
+      validateScene(next, this.current);  // what `next` shares with the current scene was checked then
     } catch (err) {
       if (err instanceof SceneError) return err;
       throw err;
@@ -70,22 +86,25 @@ export class Lab {
     this.current = next;
     for (const l of this.changeListeners) l(next);
     if (this.renderer.isPrepared(next)) {
-      void this.frame();
+      this.frame().catch((err: unknown) => { this.failed(err); });
     } else {
       // a changed mesh: upload it first (uniform-only changes never get here)
       this.loads = this.loads.then(async () => {
         if (this.current !== next) return;
         await this.renderer.prepare(next);
         await this.frame();
-      }).catch(() => undefined);
+      }).catch((err: unknown) => { this.failed(err); });
     }
     return null;
   }
 
-  /** A promise of the next frame drawn (of whatever scene is current then). */
+  /**
+   * A promise of the next frame drawn (of whatever scene is current then); rejects with the
+   * renderer's error when that frame cannot be drawn.
+   */
   frame(): Promise<void> {
-    return new Promise((resolve) => {
-      this.frameWaiters.push(resolve);
+    return new Promise((resolve, reject) => {
+      this.frameWaiters.push({ resolve, reject });
       if (this.pendingFrame === 0) this.pendingFrame = requestAnimationFrame(() => { this.drawNow(); });
     });
   }
@@ -94,8 +113,18 @@ export class Lab {
     this.pendingFrame = 0;
     const waiters = this.frameWaiters;
     this.frameWaiters = [];
-    if (this.renderer.isPrepared(this.current)) this.renderer.draw(this.current);
-    for (const w of waiters) w();
+    let failure: { err: unknown } | null = null;
+    try {
+      if (this.renderer.isPrepared(this.current)) this.renderer.draw(this.current);
+    } catch (err) {
+      failure = { err };
+    } finally {
+      // whatever happened, nobody waits for this frame any more
+      for (const w of waiters) {
+        if (failure === null) w.resolve();
+        else w.reject(failure.err);
+      }
+    }
   }
 
   /** Resolves once the loads and mesh uploads asked for so far are done (and their frames drawn). */

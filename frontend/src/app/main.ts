@@ -4,7 +4,7 @@
  */
 import '../style.css';
 import { Renderer } from '../gl/renderer';
-import { parseScene, parseSceneText, SceneError, type FilledScene } from '../scene';
+import { decodeSceneText, parseScene, SceneError, type FilledScene } from '../scene';
 import { benchmark, type LightlabApi } from './automation';
 import { compareView } from './compare-view';
 import { getAt, h, setAt, type Context } from './controls';
@@ -31,8 +31,16 @@ const titleLine = byId('scene-title');
 const lessonBox = byId('lesson');
 const descriptionLine = byId('scene-description');
 
+/**
+ * Whose error is on show: `control`, a value a control was given (gone once a control's value is
+ * good again, or a scene opens); `scene`, a scene that could not be opened or drawn (gone once one
+ * opens); `context`, the WebGL context itself (stays: only a reload helps). The student can dismiss any.
+ */
+type ErrorOwner = 'control' | 'scene' | 'context';
+let errorOwner: ErrorOwner | null = null;
+
 /** Show an error where the student sees it; the app stays usable. */
-function showError(context: string, err: unknown): void {
+function showError(owner: ErrorOwner, context: string, err: unknown): void {
   const path = err instanceof SceneError ? err.path : '';
   const message = err instanceof SceneError ? err.detail : err instanceof Error ? err.message : String(err);
   errorBox.replaceChildren(
@@ -40,20 +48,24 @@ function showError(context: string, err: unknown): void {
     h('p', {}, ...(path ? [h('code', { class: 'path' }, path), ': '] : []), message),
     (() => {
       const close = h('button', { type: 'button', class: 'dismiss', 'aria-label': 'dismiss' }, '✕');
-      close.addEventListener('click', clearError);
+      close.addEventListener('click', () => { clearError(); });
       return close;
     })(),
   );
   errorBox.hidden = false;
+  errorOwner = owner;
 }
 
-function clearError(): void {
+/** Take the error away: any (left out), or only one that belongs to one of `owners`. */
+function clearError(...owners: ErrorOwner[]): void {
+  if (errorOwner === null || (owners.length > 0 && !owners.includes(errorOwner))) return;
   errorBox.hidden = true;
   errorBox.replaceChildren();
+  errorOwner = null;
 }
 
 function fatal(message: string): never {
-  showError('The lab cannot start', new Error(message));
+  showError('context', 'The lab cannot start', new Error(message));
   throw new Error(message);
 }
 
@@ -65,22 +77,25 @@ try {
   fatal(err instanceof Error ? err.message : String(err));
 }
 
+canvas.addEventListener('webglcontextlost', (event) => {
+  event.preventDefault();
+  showError('context', 'The WebGL context was lost', new Error('the browser took the GPU away from this page '
+    + '(a driver reset, or too many pages using WebGL): reload the page to go on'));
+});
+
 const lab = new Lab(renderer, parseScene(DEFAULT_SCENE));
+lab.onFailure((err) => { showError('scene', 'This scene cannot be drawn', err); });
 
 const ctx: Context = {
   get: (path) => getAt(lab.scene, path),
   change: (path, value) => {
     const err = lab.apply(setAt(lab.scene, path, value));
-    if (err === null) {
-      if (!errorBox.hidden && errorBox.dataset.source === 'control') clearError();
-    } else {
-      showError('This value is not allowed; the last valid scene stays on screen', err);
-      errorBox.dataset.source = 'control';
-    }
+    if (err === null) clearError('control');
+    else showError('control', 'This value is not allowed; the last valid scene stays on screen', err);
     return err;
   },
   restructure: (path, value) => {
-    void loadAndShow(setAt(lab.scene, path, value), 'This change is not allowed');
+    openScene(setAt(lab.scene, path, value), 'This change is not allowed').catch(() => undefined);
   },
 };
 
@@ -102,27 +117,29 @@ function showScene(scene: FilledScene): void {
   jsonBox.value = JSON.stringify(scene, null, 2);
   titleLine.textContent = scene.title || 'Untitled scene';
   document.title = `${scene.title ? `${scene.title} · ` : ''}Lighting Lab`;
-  canvas.style.width = `${scene.viewport.width}px`;
-  canvas.style.height = `${scene.viewport.height}px`;
   showLesson();
 }
 lab.onSceneLoaded(showScene);
 
 /**
- * Load a scene, showing its error (and keeping the current scene) when it is bad. `preset`: the
- * preset it comes from (null: none); left out, the current one stays (the same scene, changed).
+ * The one way a whole scene is opened (links, presets, the JSON editor, a change of structure, the
+ * automation interface): load it, and on success take away the error of a control or of an earlier
+ * scene; when it is bad, show its error under `context`, keep the current scene and reject.
+ * `preset`: the preset it comes from (null: none); left out, the current one stays (the same scene,
+ * changed). `data`: decoded JSON. `keepError`: leave the error on show as it is (the default scene
+ * drawn behind a bad link's error).
  */
-async function loadAndShow(data: unknown, context: string, preset?: Preset | null): Promise<FilledScene | null> {
+async function openScene(data: unknown, context: string, preset?: Preset | null,
+  keepError = false): Promise<FilledScene> {
   try {
     const scene = await lab.load(data);
     if (preset !== undefined) currentPreset = preset;
     showLesson();
-    if (errorBox.dataset.source !== 'link') clearError();
-    delete errorBox.dataset.source;
+    if (!keepError) clearError('control', 'scene');
     return scene;
   } catch (err) {
-    showError(context, err);
-    return null;
+    showError('scene', context, err);
+    throw err;
   }
 }
 
@@ -130,7 +147,7 @@ async function loadAndShow(data: unknown, context: string, preset?: Preset | nul
 
 async function sceneFromLocation(): Promise<{ data: unknown; preset: Preset | null } | null> {
   const encoded = sceneParam(window.location.hash);
-  if (encoded !== null) return { data: parseSceneText(decodeSceneLink(encoded)), preset: null };
+  if (encoded !== null) return { data: decodeSceneText(decodeSceneLink(encoded)), preset: null };
   const slug = new URLSearchParams(window.location.search).get('preset');
   if (slug !== null && slug !== '') {
     const preset = await fetchPreset(slug);
@@ -139,19 +156,18 @@ async function sceneFromLocation(): Promise<{ data: unknown; preset: Preset | nu
   return null;
 }
 
-async function openLocation(): Promise<void> {
+/** Open the scene the address names; false when it names none or it cannot be opened. */
+async function openLocation(): Promise<boolean> {
+  const context = 'The scene in this link cannot be opened';
   let linked: Awaited<ReturnType<typeof sceneFromLocation>>;
   try {
     linked = await sceneFromLocation();
   } catch (err) {
-    showError('The scene in this link cannot be opened', err);
-    errorBox.dataset.source = 'link';
-    return;
+    showError('scene', context, err);  // the link itself is bad (not base64url, not JSON, no such preset)
+    return false;
   }
-  if (linked === null) return;
-  if ((await loadAndShow(linked.data, 'The scene in this link cannot be opened', linked.preset)) === null) {
-    errorBox.dataset.source = 'link';
-  }
+  if (linked === null) return false;
+  return openScene(linked.data, context, linked.preset).then(() => true, () => false);
 }
 
 window.addEventListener('hashchange', () => void openLocation());
@@ -175,17 +191,19 @@ presetMenu.addEventListener('change', () => {
   const slug = presetMenu.value;
   if (slug === '') return;
   void (async () => {
+    const context = `Preset '${slug}' cannot be opened`;
+    let preset: Preset;
     try {
-      const preset = await fetchPreset(slug);
-      if ((await loadAndShow(preset.scene, `Preset '${slug}' cannot be opened`, preset)) !== null) {
-        const url = new URL(window.location.href);
-        url.hash = '';
-        url.searchParams.set('preset', slug);
-        history.replaceState(null, '', url);
-      }
+      preset = await fetchPreset(slug);
     } catch (err) {
-      showError(`Preset '${slug}' cannot be opened`, err);
+      showError('scene', context, err);
+      return;
     }
+    if (!(await openScene(preset.scene, context, preset).then(() => true, () => false))) return;
+    const url = new URL(window.location.href);
+    url.hash = '';
+    url.searchParams.set('preset', slug);
+    history.replaceState(null, '', url);
   })();
 });
 
@@ -202,14 +220,15 @@ byId<HTMLButtonElement>('share').addEventListener('click', () => {
 });
 
 byId<HTMLButtonElement>('apply-json').addEventListener('click', () => {
+  const context = 'The scene JSON is not valid';
   let data: unknown;
   try {
-    data = parseSceneText(jsonBox.value);
+    data = decodeSceneText(jsonBox.value);
   } catch (err) {
-    showError('The scene JSON is not valid', err);
+    showError('scene', context, err);
     return;
   }
-  void loadAndShow(data, 'The scene JSON is not valid');
+  openScene(data, context).catch(() => undefined);
 });
 byId<HTMLButtonElement>('reset-json').addEventListener('click', () => {
   jsonBox.value = JSON.stringify(lab.scene, null, 2);
@@ -243,24 +262,16 @@ setInterval(() => {
 // ---------------------------------------------------------------- the automation interface
 
 const ready = (async () => {
-  await loadAndShow(DEFAULT_SCENE, 'The default scene cannot be drawn');
-  await openLocation();
+  // the linked scene first: the default one is drawn only when there is none (or it is bad)
+  if (!(await openLocation())) {
+    await openScene(DEFAULT_SCENE, 'The default scene cannot be drawn', undefined, true).catch(() => undefined);
+  }
   void fillPresets();
 })();
 
 const api: LightlabApi = {
   ready,
-  loadScene: async (scene: unknown) => {
-    try {
-      const loaded = await lab.load(scene);
-      currentPreset = null;
-      showLesson();
-      return loaded;
-    } catch (err) {
-      showError('This scene cannot be drawn', err);
-      throw err;
-    }
-  },
+  loadScene: (scene: unknown) => openScene(scene, 'This scene cannot be drawn', null),
   getScene: () => JSON.parse(JSON.stringify(lab.scene)) as FilledScene,
   snapshot: () => lab.snapshot(),
   stats: renderer.stats,

@@ -25,7 +25,9 @@ function remembered(key: string, fallback: boolean, el: HTMLDetailsElement): HTM
 }
 
 function transformEditor(ctx: Context, label: string, path: Path): HTMLElement {
-  const ops = ctx.get(path) as Record<string, number[]>[];
+  /** the operations as they are now (not as they were when the panels were built) */
+  const current = (): Record<string, number[]>[] => ctx.get(path) as Record<string, number[]>[];
+  const ops = current();
   const box = h('fieldset', { class: 'control transform' }, h('legend', {}, label));
   ops.forEach((op, i) => {
     const kind = Object.keys(op)[0] as 'translate' | 'rotate' | 'scale';
@@ -43,18 +45,18 @@ function transformEditor(ctx: Context, label: string, path: Path): HTMLElement {
     row.append(
       button('↑', () => {
         if (i === 0) return;
-        const next = [...ops];
+        const next = [...current()];
         [next[i - 1], next[i]] = [next[i] as Record<string, number[]>, next[i - 1] as Record<string, number[]>];
         ctx.restructure(path, next);
       }, { title: 'apply earlier', 'aria-label': 'move up' }),
-      button('✕', () => { ctx.restructure(path, ops.filter((_, k) => k !== i)); }, { title: 'remove', 'aria-label': 'remove' }),
+      button('✕', () => { ctx.restructure(path, current().filter((_, k) => k !== i)); }, { title: 'remove', 'aria-label': 'remove' }),
     );
     box.append(row);
   });
   box.append(h('div', { class: 'add' },
-    button('+ translate', () => { ctx.restructure(path, [...ops, { translate: [0, 0, 0] }]); }),
-    button('+ rotate', () => { ctx.restructure(path, [...ops, { rotate: [0, 0, 1, 0] }]); }),
-    button('+ scale', () => { ctx.restructure(path, [...ops, { scale: [1, 1, 1] }]); })));
+    button('+ translate', () => { ctx.restructure(path, [...current(), { translate: [0, 0, 0] }]); }),
+    button('+ rotate', () => { ctx.restructure(path, [...current(), { rotate: [0, 0, 1, 0] }]); }),
+    button('+ scale', () => { ctx.restructure(path, [...current(), { scale: [1, 1, 1] }]); })));
   return box;
 }
 
@@ -62,7 +64,8 @@ function scenePanel(ctx: Context, scene: FilledScene): HTMLElement {
   const cam = scene.camera;
   const camera: HTMLElement[] = [
     selectControl(ctx, 'projection', ['camera', 'projection'], ['perspective', 'ortho'], (picked) => {
-      const keep = { eye: cam.eye, center: cam.center, up: cam.up, projection: picked };
+      const now = ctx.get(['camera']) as FilledScene['camera'];
+      const keep = { eye: now.eye, center: now.center, up: now.up, projection: picked };
       ctx.restructure(['camera'], fillModel(picked === 'ortho' ? 'OrthoCamera' : 'PerspectiveCamera', keep));
     }),
     vectorControl(ctx, 'eye', ['camera', 'eye'], XYZ, WIDE),
@@ -145,20 +148,26 @@ function lightPanel(ctx: Context, scene: FilledScene, i: number): HTMLElement {
     numberControl(ctx, 'linear_attenuation', p('linear_attenuation'), { min: 0, max: 2, step: 0.01 }),
     numberControl(ctx, 'quadratic_attenuation', p('quadratic_attenuation'), { min: 0, max: 2, step: 0.01 }),
     selectControl(ctx, 'frame', p('frame'), ['world', 'eye', 'model'], (picked) => {
-      ctx.restructure(['lights', i], { ...light, frame: picked, transform: picked === 'model' ? light.transform : [] });
+      const now = ctx.get(['lights', i]) as FilledScene['lights'][number];
+      ctx.restructure(['lights', i], { ...now, frame: picked, transform: picked === 'model' ? now.transform : [] });
     }),
     light.frame === 'model' ? transformEditor(ctx, 'transform (glTranslate / glRotate before glLight)', p('transform'))
       : null);
   return remembered(`light${i}`, i === 0, panel(`GL_LIGHT${i}: ${light.enabled ? lightKind(light) : 'off'}`, i === 0, body));
 }
 
+/** The lights as they are now: handlers build on these, never on the scene the panels were built from. */
+function lightsNow(ctx: Context): FilledScene['lights'] {
+  return ctx.get(['lights']) as FilledScene['lights'];
+}
+
 function lightsPanel(ctx: Context, scene: FilledScene): HTMLElement {
   const n = scene.lights.length;
   const add = button(`+ GL_LIGHT${n}`, () => {
     const white = n === 0 ? [1, 1, 1, 1] : [0, 0, 0, 1];
-    ctx.restructure(['lights'], [...scene.lights, { ...fillModel('Light', {}), diffuse: white, specular: white }]);
+    ctx.restructure(['lights'], [...lightsNow(ctx), { ...fillModel('Light', {}), diffuse: white, specular: white }]);
   }, { disabled: n >= 8 });
-  const remove = button(`− GL_LIGHT${n - 1}`, () => { ctx.restructure(['lights'], scene.lights.slice(0, -1)); },
+  const remove = button(`− GL_LIGHT${n - 1}`, () => { ctx.restructure(['lights'], lightsNow(ctx).slice(0, -1)); },
     { disabled: n === 0 });
   return remembered('lights', true, panel(`Lights (${n} of 8)`, true,
     ...scene.lights.map((_, i) => lightPanel(ctx, scene, i)), h('div', { class: 'add' }, add, remove)));
@@ -221,7 +230,7 @@ function materialEditor(ctx: Context, scene: FilledScene, k: number): HTMLElemen
       const value = back[field];
       const override = h('input', { type: 'checkbox', checked: value !== null, 'data-path': `objects.${k}.material.back.${field}.override` });
       override.addEventListener('change', () => { ctx.restructure([...path, 'back', field],
-        override.checked ? material[field] : null); });
+        override.checked ? ctx.get([...path, field]) : null); });
       const fieldPath = [...path, 'back', field];
       backFields.push(h('div', { class: 'override' }, h('label', { class: 'control bool' }, override, ` back ${field}`),
         value === null ? null : field === 'shininess'
@@ -251,11 +260,16 @@ function objectPanel(ctx: Context, scene: FilledScene, k: number): HTMLElement {
     transformEditor(ctx, 'transform', ['objects', k, 'transform']),
     materialEditor(ctx, scene, k),
     h('div', { class: 'add' },
-      button('remove object', () => { ctx.restructure(['objects'], scene.objects.filter((_, i) => i !== k)); }))));
+      button('remove object', () => { ctx.restructure(['objects'], objectsNow(ctx).filter((_, i) => i !== k)); }))));
+}
+
+/** The objects as they are now (see lightsNow). */
+function objectsNow(ctx: Context): FilledScene['objects'] {
+  return ctx.get(['objects']) as FilledScene['objects'];
 }
 
 function objectsPanel(ctx: Context, scene: FilledScene): HTMLElement {
-  const add = button('+ object', () => { ctx.restructure(['objects'], [...scene.objects,
+  const add = button('+ object', () => { ctx.restructure(['objects'], [...objectsNow(ctx),
     fillModel('SceneObject', { mesh: { primitive: 'sphere' } })]); });
   return remembered('objects', true, panel(`Objects (${scene.objects.length})`, true,
     ...scene.objects.map((_, k) => objectPanel(ctx, scene, k)), h('div', { class: 'add' }, add)));

@@ -35,6 +35,19 @@ export const CONTEXT_ATTRIBUTES: WebGLContextAttributes = {
   powerPreference: 'high-performance',
 };
 
+/**
+ * Size the canvas's drawing buffer to the viewport, and its on-screen size to the same number of CSS
+ * pixels (whatever the device pixel ratio), so that what is shown is the buffer, never stretched.
+ */
+export function fitCanvas(canvas: HTMLCanvasElement, width: number, height: number): void {
+  if (canvas.width !== width) canvas.width = width;
+  if (canvas.height !== height) canvas.height = height;
+  const cssWidth = `${width}px`;
+  const cssHeight = `${height}px`;
+  if (canvas.style.width !== cssWidth) canvas.style.width = cssWidth;
+  if (canvas.style.height !== cssHeight) canvas.style.height = cssHeight;
+}
+
 export class WebGLUnavailable extends Error {
   override name = 'WebGLUnavailable';
 }
@@ -122,8 +135,7 @@ export class Renderer {
     const started = performance.now();
     const gl = this.gl;
     const { width, height } = scene.viewport;
-    if (this.canvas.width !== width) this.canvas.width = width;
-    if (this.canvas.height !== height) this.canvas.height = height;
+    fitCanvas(this.canvas, width, height);
 
     gl.viewport(0, 0, width, height);
     const [r, g, b] = scene.clear_color.map(to8bitLevel) as [number, number, number];

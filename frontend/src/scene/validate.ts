@@ -300,10 +300,16 @@ function checkNumber(v: unknown, loc: Loc): Failure | null {
   return null;
 }
 
-function validateNode(v: unknown, node: SchemaNode, loc: Loc): Failure | null {
-  if (node.$ref !== undefined) return validateModel(v, refName(node.$ref), loc);
-  if (node.oneOf !== undefined) return validateUnion(v, node.oneOf, loc);
-  if (node.anyOf !== undefined) return validateAnyOf(v, node.anyOf, loc);
+/**
+ * `known`: the value at the same location of a scene already valid (undefined: none). A container
+ * that is that very object was checked then and is not walked again (a control's change copies only
+ * the containers along its path, so the rest, inline meshes included, is shared).
+ */
+function validateNode(v: unknown, node: SchemaNode, loc: Loc, known?: unknown): Failure | null {
+  if (known !== undefined && v === known && typeof v === 'object' && v !== null) return null;
+  if (node.$ref !== undefined) return validateModel(v, refName(node.$ref), loc, known);
+  if (node.oneOf !== undefined) return validateUnion(v, node.oneOf, loc, known);
+  if (node.anyOf !== undefined) return validateAnyOf(v, node.anyOf, loc, known);
   if (node.enum !== undefined || node.const !== undefined) {
     const allowed = node.enum ?? [node.const];
     return allowed.includes(v) ? null : { loc, message: literalText(allowed) };
@@ -334,20 +340,20 @@ function validateNode(v: unknown, node: SchemaNode, loc: Loc): Failure | null {
       return null;
     }
     case 'array':
-      return node.prefixItems !== undefined ? validateTuple(v, node, loc) : validateList(v, node, loc);
+      return node.prefixItems !== undefined ? validateTuple(v, node, loc, known) : validateList(v, node, loc, known);
     default:
       throw new Error(`scene schema: unsupported node at ${formatPath(loc)}`);
   }
 }
 
 /** A fixed-length array (a Python tuple): too long first, then each item, then the first missing item. */
-function validateTuple(v: unknown, node: SchemaNode, loc: Loc): Failure | null {
+function validateTuple(v: unknown, node: SchemaNode, loc: Loc, known?: unknown): Failure | null {
   if (!Array.isArray(v)) return { loc, message: 'must be an array' };
   const items = node.prefixItems as SchemaNode[];
   const max = node.maxItems ?? items.length;
   if (v.length > max) return { loc, message: `must have at most ${max} items` };
   for (let i = 0; i < v.length; i++) {
-    const bad = validateNode(v[i], items[i] as SchemaNode, [...loc, i]);
+    const bad = validateNode(v[i], items[i] as SchemaNode, [...loc, i], itemOf(known, i));
     if (bad !== null) return bad;
   }
   if (v.length < items.length) return { loc: [...loc, v.length], message: 'is required', missingItem: true };
@@ -355,14 +361,14 @@ function validateTuple(v: unknown, node: SchemaNode, loc: Loc): Failure | null {
 }
 
 /** A list: too long first, then each item, then too short. */
-function validateList(v: unknown, node: SchemaNode, loc: Loc): Failure | null {
+function validateList(v: unknown, node: SchemaNode, loc: Loc, known?: unknown): Failure | null {
   if (!Array.isArray(v)) return { loc, message: 'must be an array' };
   if (node.maxItems !== undefined && v.length > node.maxItems) {
     return { loc, message: `must have at most ${node.maxItems} items` };
   }
   if (node.items !== undefined) {
     for (let i = 0; i < v.length; i++) {
-      const bad = validateNode(v[i], node.items, [...loc, i]);
+      const bad = validateNode(v[i], node.items, [...loc, i], itemOf(known, i));
       if (bad !== null) return bad;
     }
   }
@@ -373,11 +379,11 @@ function validateList(v: unknown, node: SchemaNode, loc: Loc): Failure | null {
 }
 
 /** `X | None`, or the spot cutoff's "a range or exactly one value". */
-function validateAnyOf(v: unknown, alternatives: SchemaNode[], loc: Loc): Failure | null {
+function validateAnyOf(v: unknown, alternatives: SchemaNode[], loc: Loc, known?: unknown): Failure | null {
   const nonNull = alternatives.filter((a) => a.type !== 'null');
   if (nonNull.length < alternatives.length) {
     if (v === null) return null;
-    if (nonNull.length === 1) return validateNode(v, nonNull[0] as SchemaNode, loc);
+    if (nonNull.length === 1) return validateNode(v, nonNull[0] as SchemaNode, loc, known);
   }
   const range = nonNull.find((a) => a.type === 'number');
   const exact = nonNull.find((a) => a.const !== undefined);
@@ -391,24 +397,24 @@ function validateAnyOf(v: unknown, alternatives: SchemaNode[], loc: Loc): Failur
 }
 
 /** A discriminated union: the tag picks the model, and the tag joins the location. */
-function validateUnion(v: unknown, alternatives: SchemaNode[], loc: Loc): Failure | null {
+function validateUnion(v: unknown, alternatives: SchemaNode[], loc: Loc, known?: unknown): Failure | null {
   const first = alternatives[0]?.$ref;
   const union = first === undefined ? undefined : UNIONS[refName(first)];
   if (union === undefined) throw new Error(`scene schema: unsupported oneOf at ${formatPath(loc)}`);
   const tag = union.kind(v);
   const model = tag === null ? undefined : union.models[tag];
   if (tag === null || model === undefined) return { loc, message: union.message };
-  return validateModel(v, model, [...loc, tag]);
+  return validateModel(v, model, [...loc, tag], union.kind(known) === tag ? known : undefined);
 }
 
-function validateModel(v: unknown, name: string, loc: Loc): Failure | null {
+function validateModel(v: unknown, name: string, loc: Loc, known?: unknown): Failure | null {
   if (!isObject(v)) return { loc, message: 'must be an object' };
   const schema = modelSchema(name);
   const props = schema.properties ?? {};
   const required = schema.required ?? [];
   for (const field of fieldsOf(name)) {
     if (has(v, field)) {
-      const bad = validateNode(v[field], props[field] as SchemaNode, [...loc, field]);
+      const bad = validateNode(v[field], props[field] as SchemaNode, [...loc, field], itemOf(known, field));
       if (bad !== null) return bad;
       const check = FIELD_CHECKS[name]?.[field]?.(v[field]);
       if (check !== undefined && check !== null) return { loc: [...loc, field], message: check };
@@ -430,6 +436,11 @@ function validateModel(v: unknown, name: string, loc: Loc): Failure | null {
   return null;
 }
 
+/** `known[key]`, where `known` is a container (undefined otherwise). */
+function itemOf(known: unknown, key: string | number): unknown {
+  return typeof known === 'object' && known !== null ? (known as Record<string | number, unknown>)[key] : undefined;
+}
+
 function toSceneError(f: Failure): SceneError {
   if (f.missingItem === true) {
     return new SceneError(formatPath(f.loc.slice(0, -1)), `is too short: item ${String(f.loc.at(-1))} is missing`);
@@ -439,16 +450,17 @@ function toSceneError(f: Failure): SceneError {
 
 /**
  * Check already-decoded JSON data as validate.py `parse_scene` does, without filling anything in.
- * Throws `SceneError` naming the first bad value.
+ * Throws `SceneError` naming the first bad value. `validated`: a scene already valid of which `data`
+ * is a changed copy; the containers they share (the very same objects) are not checked again.
  */
-export function validateScene(data: unknown): void {
+export function validateScene(data: unknown, validated?: unknown): void {
   if (!isObject(data)) throw new SceneError('', 'a scene must be a JSON object');
   if (data.format !== FORMAT) {
     const got = data.format;
     if (got === undefined || got === null) throw new SceneError('format', `is required and must be "${FORMAT}"`);
     throw new SceneError('format', `must be "${FORMAT}" (got ${pyJsonDumps(got)})`);
   }
-  const bad = validateModel(data, ROOT_MODEL, []);
+  const bad = validateModel(data, ROOT_MODEL, [], validated);
   if (bad !== null) throw toSceneError(bad);
 }
 
@@ -458,13 +470,16 @@ export function parseScene(data: unknown): FilledScene {
   return fillModel(ROOT_MODEL, data as JsonObject) as unknown as FilledScene;
 }
 
-/** Validate a scene given as JSON text. Malformed JSON is a `SceneError` at the document's path `""`. */
-export function parseSceneText(text: string): FilledScene {
-  let data: unknown;
+/** Decode a scene's JSON text, not validating it. Malformed JSON is a `SceneError` at the document's path `""`. */
+export function decodeSceneText(text: string): unknown {
   try {
-    data = JSON.parse(text);
+    return JSON.parse(text) as unknown;
   } catch (err) {
     throw new SceneError('', `not valid JSON: ${err instanceof Error ? err.message : String(err)}`);
   }
-  return parseScene(data);
+}
+
+/** Validate a scene given as JSON text. Malformed JSON is a `SceneError` at the document's path `""`. */
+export function parseSceneText(text: string): FilledScene {
+  return parseScene(decodeSceneText(text));
 }

@@ -5,6 +5,19 @@
  */
 import type { Mesh } from './mesh';
 
+/**
+ * The corners a, b, c, d of every cell of a (rows x cols) grid, row by row, for vertex index
+ * v(i, j) = i*(cols+1) + j (Python: `_grid_quads`): a = v(i,j), b = v(i+1,j), c = v(i+1,j+1), d = v(i,j+1).
+ */
+function gridQuads(rows: number, cols: number, emit: (a: number, b: number, c: number, d: number, i: number) => void): void {
+  for (let i = 0; i < rows; i++) {
+    for (let j = 0; j < cols; j++) {
+      const a = i * (cols + 1) + j, b = (i + 1) * (cols + 1) + j;
+      emit(a, b, b + 1, a + 1, i);
+    }
+  }
+}
+
 /** Poles on the y axis; the pole rows emit one triangle per cell, the others two. */
 export function sphere(radius = 1, slices = 32, stacks = 16): Mesh {
   const n = (stacks + 1) * (slices + 1);
@@ -22,14 +35,10 @@ export function sphere(radius = 1, slices = 32, stacks = 16): Mesh {
     }
   }
   const indices: number[] = [];
-  const vid = (i: number, j: number): number => i * (slices + 1) + j;
-  for (let i = 0; i < stacks; i++) {
-    for (let j = 0; j < slices; j++) {
-      const a = vid(i, j), b = vid(i + 1, j), c = vid(i + 1, j + 1), d = vid(i, j + 1);
-      if (i !== 0) indices.push(a, b, d);
-      if (i !== stacks - 1) indices.push(d, b, c);
-    }
-  }
+  gridQuads(stacks, slices, (a, b, c, d, i) => {
+    if (i !== 0) indices.push(a, b, d);
+    if (i !== stacks - 1) indices.push(d, b, c);
+  });
   return { positions, normals, indices: Uint32Array.from(indices), colors: null };
 }
 
@@ -73,12 +82,7 @@ export function plane(width = 2, depth = 2, nx = 1, nz = 1): Mesh {
     }
   }
   const indices: number[] = [];
-  for (let k = 0; k < nz; k++) {
-    for (let i = 0; i < nx; i++) {
-      const a = k * (nx + 1) + i, b = (k + 1) * (nx + 1) + i, c = b + 1, d = a + 1;
-      indices.push(a, b, c, a, c, d);
-    }
-  }
+  gridQuads(nz, nx, (a, b, c, d) => indices.push(a, b, c, a, c, d));
   return { positions, normals, indices: Uint32Array.from(indices), colors: null };
 }
 
@@ -102,11 +106,6 @@ export function torus(majorRadius = 0.7, minorRadius = 0.3, sides = 16, rings = 
     }
   }
   const indices: number[] = [];
-  for (let i = 0; i < rings; i++) {
-    for (let j = 0; j < sides; j++) {
-      const a = i * (sides + 1) + j, b = (i + 1) * (sides + 1) + j, c = b + 1, d = a + 1;
-      indices.push(a, b, c, a, c, d);
-    }
-  }
+  gridQuads(rings, sides, (a, b, c, d) => indices.push(a, b, c, a, c, d));
   return { positions, normals, indices: Uint32Array.from(indices), colors: null };
 }

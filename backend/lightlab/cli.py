@@ -93,7 +93,6 @@ def _compare(args: argparse.Namespace) -> int:
 
 def _serve(args: argparse.Namespace) -> int:
     import logging
-    import secrets
 
     import uvicorn
     from pydantic import ValidationError
@@ -112,11 +111,6 @@ def _serve(args: argparse.Namespace) -> int:
         err = exc.errors(include_url=False)[0]
         name = ".".join(str(p) for p in err["loc"])
         raise CliError(f"{name}: {err['msg']}") from None
-    if not settings.instructor_token:
-        token = secrets.token_urlsafe(24)
-        settings = settings.model_copy(update={"instructor_token": token})
-        print(f"lightlab: instructor token (generated for this run; set --token or LIGHTLAB_INSTRUCTOR_TOKEN "
-              f"to choose one): {token}", flush=True)
     level = args.log_level.upper()
     logging.basicConfig(level=level, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     logging.getLogger("alembic").setLevel(max(logging.WARNING, logging.getLevelName(level)))
@@ -125,6 +119,10 @@ def _serve(args: argparse.Namespace) -> int:
     except Exception as exc:  # the database cannot be reached or migrated, the data folder is not writable
         logging.getLogger("lightlab").exception("cannot start")
         raise CliError(f"cannot start: {exc}") from None
+    state = app.state.lightlab
+    if state.token_generated:  # made by create_app, which never logs it: printed once, here
+        print(f"lightlab: instructor token (generated for this run; set --token or LIGHTLAB_INSTRUCTOR_TOKEN "
+              f"to choose one): {state.instructor_token}", flush=True)
     host = f"[{args.host}]" if ":" in args.host else args.host
     print(f"lightlab: serving at http://{host}:{args.port} (the API's documentation at /docs)", flush=True)
     uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level, proxy_headers=False)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -172,10 +173,14 @@ def test_health(client: TestClient) -> None:
     assert body["limits"]["max_viewport_pixels"] > 0
 
 
-def test_generated_token_when_none_is_given(make_settings: SettingsFactory) -> None:
-    app = create_app(make_settings(instructor_token=None))
+def test_generated_token_when_none_is_given(make_settings: SettingsFactory, caplog: pytest.LogCaptureFixture) -> None:
+    with caplog.at_level(logging.DEBUG):
+        app = create_app(make_settings(instructor_token=None))
     token = app.state.lightlab.instructor_token
-    assert len(token) >= 24
+    assert len(token) >= 24 and app.state.lightlab.token_generated
+    logged = "\n".join(r.getMessage() for r in caplog.records)
+    assert "generated" in logged and token not in logged  # the secret is never logged
+    assert not create_app(make_settings(data_dir=app.state.lightlab.settings.data_dir)).state.lightlab.token_generated
     with TestClient(app) as client:
         assert client.post("/api/presets", json={}, headers=AUTH).status_code == 403
         ok = client.post("/api/presets", headers={"Authorization": f"Bearer {token}"},

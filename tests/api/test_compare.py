@@ -106,3 +106,25 @@ def test_compare_errors(compare_client: TestClient, reference_png: bytes) -> Non
     per_fragment = small_scene(per_fragment_lighting=True)
     assert_error(compare(compare_client, reference_png, scene=per_fragment, renderer="opengl"), 422,
                  "scene.per_fragment_lighting")
+
+
+def _png_header_only(width: int, height: int) -> bytes:
+    """A PNG whose IHDR declares `width` x `height`, with one tiny IDAT (no real pixels)."""
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, body: bytes) -> bytes:
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(b"\0" * 16))
+            + chunk(b"IEND", b""))
+
+
+def test_a_png_declaring_a_huge_size_is_refused_by_its_header(compare_client: TestClient) -> None:
+    # Pillow raises DecompressionBombError (a plain Exception) for this header: it used to be a 500.
+    error = assert_error(compare(compare_client, _png_header_only(30000, 30000)), 422, "image",
+                         contains="30000x30000")
+    assert "64x48" in error["message"]
+    # Big but under Pillow's bomb limit: refused by the viewport check, still before decoding.
+    assert_error(compare(compare_client, _png_header_only(8000, 8000)), 422, "image", contains="8000x8000")

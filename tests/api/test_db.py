@@ -57,10 +57,67 @@ def test_crud_versions_and_utc_times(engine_url: str) -> None:
         with sessions() as session:
             got = crud.get_preset(session, slug="p")
             assert got.title == "U" and got.updated.utcoffset() == UTC.utcoffset(None)
-            assert [v.version for v in crud.list_versions(session, slug="p")] == [2, 1]
+            preset, rows = crud.list_versions(session, slug="p")
+            assert preset.version == 2 and [v.version for v in rows] == [2, 1]
             with pytest.raises(crud.PresetNotFoundError):
                 crud.get_preset(session, slug="nobody")
             with pytest.raises(crud.VersionNotFoundError):
                 crud.get_version(session, slug="p", version=3)
     finally:
         engine.dispose()
+
+
+def test_a_delete_without_a_version_is_never_stale(engine_url: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """An edit that commits while a delete without a version runs must not make the delete a 409."""
+    from sqlalchemy import event
+
+    engine = make_engine(engine_url)
+    upgrade(engine)
+    sessions = session_factory(engine)
+    content = crud.Content(title="T", description="", author="", tags=[], scene=small_scene())
+    updates: list[str] = []
+    event.listen(engine, "before_cursor_execute",
+                 lambda _c, _cur, statement, *_: updates.append(statement)
+                 if statement.lstrip().upper().startswith("UPDATE PRESETS") else None)
+    real_get = crud.get_preset
+    raced: list[int] = []
+
+    def racing_get(session: object, **kwargs: object) -> object:
+        if not updates and not raced:  # a read before the delete's UPDATE: another client edits now
+            raced.append(1)
+            with sessions() as other:
+                crud.update_preset(other, slug="p", expected_version=1, changes={"title": "edited"})
+        return real_get(session, **kwargs)  # type: ignore[arg-type]
+
+    try:
+        with sessions() as session:
+            crud.create_preset(session, slug="p", content=content)
+        updates.clear()
+        monkeypatch.setattr(crud, "get_preset", racing_get)
+        with sessions() as session:
+            deleted = crud.delete_preset(session, slug="p")
+        assert deleted.deleted is not None
+        monkeypatch.setattr(crud, "get_preset", real_get)
+        with sessions() as session:
+            with pytest.raises(crud.PresetNotFoundError):
+                crud.get_preset(session, slug="p")
+            with pytest.raises(crud.PresetNotFoundError):  # already deleted
+                crud.delete_preset(session, slug="p")
+            with pytest.raises(crud.PresetNotFoundError):
+                crud.delete_preset(session, slug="never-was")
+    finally:
+        engine.dispose()
+
+
+@pytest.mark.parametrize(("url", "expected"), [
+    ("postgres://u:p@h/db", "postgresql+psycopg://u:p@h/db"),
+    ("postgresql://u@h:5432/db", "postgresql+psycopg://u@h:5432/db"),
+    ("postgresql+psycopg://u@h/db", "postgresql+psycopg://u@h/db"),
+    ("sqlite:///data/lab.db", "sqlite:///data/lab.db"),
+])
+def test_normalize_url_picks_psycopg(url: str, expected: str) -> None:
+    from lightlab.api.config import Settings
+    from lightlab.db.session import normalize_url
+
+    assert normalize_url(url) == expected
+    assert Settings(database_url=url).sqlalchemy_url == expected

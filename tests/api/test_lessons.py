@@ -90,3 +90,26 @@ def test_a_lesson_scene_carries_the_lesson_text(client: TestClient) -> None:
             continue
         preset = client.get(f"/api/presets/{summary['slug']}").json()
         assert preset["scene"]["description"] == preset["description"], summary["slug"]
+
+
+def test_a_lesson_file_is_checked_like_a_preset(tmp_path: Path) -> None:
+    """Tags as for an instructor preset (unique lowercase slugs); assets resolved, primitives not built."""
+    from lightlab.presets import Lesson, load_lesson
+
+    good = json.loads((LESSONS_DIR / "flat-vs-smooth.json").read_text())
+
+    def load(name: str, **changes: object) -> Lesson:
+        path = tmp_path / f"{name}.json"
+        path.write_text(json.dumps({**good, "slug": name, **changes}))
+        return load_lesson(path)
+
+    with pytest.raises(ValueError, match=r"tags: .*listed twice"):
+        load("dup-tags", tags=["light", "light"])
+    with pytest.raises(ValueError, match=r"^tags\[1\]: "):
+        load("bad-tag", tags=["light", "Not A Tag"])
+    with pytest.raises(ValueError, match="a lesson file must be a JSON object"):
+        (tmp_path / "list.json").write_text("[1, 2]")
+        load_lesson(tmp_path / "list.json")
+    with pytest.raises(ValueError, match=r"^scene\.objects\[0\]\.mesh\.asset: "):
+        load("no-asset", scene=small_scene(objects=[{"mesh": {"asset": "dragon"}}]))
+    assert load("teapot", scene=small_scene(objects=[{"mesh": {"asset": "teapot"}}])).slug == "teapot"

@@ -183,3 +183,24 @@ def test_uploads_survive_a_restart(make_client: Callable[..., TestClient]) -> No
     assert second.get(f"/api/meshes/{ident}").json()["triangle_count"] == 4
     assert json.loads(second.get(f"/api/meshes/{ident}").content)["id"] == ident
 
+
+
+def test_every_upload_form_is_closed(mesh_client: TestClient, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The form's spooled files are closed when the request ends (answer or error), not left to the GC."""
+    from starlette.datastructures import FormData
+
+    closed: list[int] = []
+    real_close = FormData.close
+
+    async def counting_close(self: FormData) -> None:
+        closed.append(1)
+        await real_close(self)
+
+    monkeypatch.setattr(FormData, "close", counting_close)
+    assert upload(mesh_client, TETRA_OBJ, "tetra.obj").status_code in (200, 201)
+    assert_error(upload(mesh_client, TETRA_OBJ, "tetra.xyz"), 400, "file")
+    assert_error(mesh_client.post("/api/meshes", files={"other": ("x.obj", TETRA_OBJ)}), 422, "file")
+    scene = json.dumps(small_scene())
+    assert_error(mesh_client.post("/api/compare", data={"scene": scene},
+                                  files={"image": ("a.png", b"not a png", "image/png")}), 400, "image")
+    assert len(closed) == 4

@@ -131,6 +131,29 @@ def test_create_errors(db_client: TestClient) -> None:
     assert_error(response, 400, contains="JSON")
 
 
+def test_a_nul_character_in_a_text_field_is_refused(db_client: TestClient) -> None:
+    # PostgreSQL's text columns cannot hold NUL: it used to be a 500 there.
+    for field in ("title", "description", "author"):
+        error = assert_error(db_client.post("/api/presets", json=new_preset("nul", **{field: "a\x00b"}),
+                                            headers=AUTH), 422, field)
+        assert "NUL" in error["message"]
+    assert db_client.post("/api/presets", json=new_preset("nul"), headers=AUTH).status_code == 201
+    for field in ("title", "description", "author"):
+        edit = db_client.patch("/api/presets/nul", json={"version": 1, field: "\x00"}, headers=AUTH)
+        assert_error(edit, 422, field, contains="NUL")
+    assert db_client.get("/api/presets/nul").json()["version"] == 1
+
+
+def test_a_nul_character_in_a_scene_string_round_trips(db_client: TestClient) -> None:
+    # Scenes are stored as JSON text (`json`, not `jsonb`, on PostgreSQL): an escaped NUL is kept as given.
+    scene = small_scene(title="t\x00", description="d\x00")
+    scene["objects"][0]["name"] = "o\x00"
+    created = db_client.post("/api/presets", json=new_preset("nul-scene", scene=scene), headers=AUTH)
+    assert created.status_code == 201, created.text
+    assert db_client.get("/api/presets/nul-scene").json()["scene"] == scene
+    assert db_client.get("/api/presets/nul-scene/versions/1").json()["scene"] == scene
+
+
 def test_edit_needs_the_current_version(db_client: TestClient) -> None:
     db_client.post("/api/presets", json=new_preset(), headers=AUTH)
     edited = db_client.patch("/api/presets/my-spotlight", json={"version": 1, "title": "Sharper"}, headers=AUTH)

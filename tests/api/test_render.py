@@ -228,3 +228,43 @@ def test_canonical_json_round_trips() -> None:
 def test_etag_matching(header: str | None, expected: bool) -> None:
     assert etag_matches(header, '"abc"') is expected
 
+
+
+def test_a_finished_render_is_never_neither_cached_nor_in_flight() -> None:
+    """Between the end of a render and its caching, a request for the key must find one or the other."""
+    import asyncio
+    import concurrent.futures
+
+    from lightlab.api.cache import RenderCache
+
+    cache = RenderCache(max_bytes=1 << 20, max_entries=8)
+    states: list[tuple[bool, bool]] = []
+
+    class WatchingLock:
+        def __init__(self) -> None:
+            self._lock = threading.Lock()
+
+        def __enter__(self) -> None:
+            self._lock.acquire()
+
+        def __exit__(self, *_: object) -> None:
+            states.append(("k" in cache._items, "k" in cache._inflight))
+            self._lock.release()
+
+    cache._lock = WatchingLock()  # type: ignore[assignment]
+    future: concurrent.futures.Future[bytes] = concurrent.futures.Future()
+
+    async def ask() -> tuple[bytes, bool]:
+        return await cache.get_or_create("k", lambda: future)
+
+    async def main() -> tuple[bytes, bool]:
+        task = asyncio.ensure_future(ask())
+        await asyncio.sleep(0)
+        future.set_result(b"png")
+        return await task
+
+    assert asyncio.run(main()) == (b"png", False)
+    started = states.index((False, True))  # registered in flight
+    assert all(cached or in_flight for cached, in_flight in states[started:]), states
+    assert states[-1] == (True, False)
+    assert cache.get("k") == b"png"

@@ -7,6 +7,7 @@ import os
 import signal
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
@@ -129,3 +130,44 @@ def test_an_app_whose_lifespan_runs_twice_still_renders(make_settings: Callable[
     for _ in range(2):
         with TestClient(app) as client:
             assert client.post("/api/render", json=small_scene()).status_code == 200
+
+
+def test_uploads_do_not_accumulate_in_the_workers_mesh_cache(tmp_path: Path) -> None:
+    from lightlab.api.render_pool import MeshJob, WorkerConfig, _JobRunner
+
+    runner = _JobRunner(WorkerConfig(upload_dir=str(tmp_path / "meshes")))
+    for k in range(5):
+        data = f"v 0 0 0\nv 1 0 0\nv 0 1 {k + 1}\nf 1 2 3\n".encode()
+        ident, vertices, triangles, created = runner.run(MeshJob(data, "obj", 1000))
+        assert (vertices, triangles, created) == (3, 1, True)
+        assert runner.run(MeshJob(data, "obj", 1000)) == (ident, 3, 1, False)  # stored before
+    assert runner.library._cache == {}  # the rendering library never saw the uploads
+
+
+def test_an_image_of_the_wrong_size_has_its_own_error_kind() -> None:
+    import numpy as np
+
+    from lightlab.api.render_pool import CompareJob
+    from lightlab.compare import png_bytes
+
+    pool = RenderPool(workers=1, queue=0, timeout_s=30, upload_dir=None)
+    try:
+        small = png_bytes(np.zeros((10, 10, 3), dtype=np.uint8))
+        with pytest.raises(JobFailedError) as info:
+            pool.submit(CompareJob(_canonical(small_scene()), small, "reference")).result(timeout=60)
+        assert (info.value.kind, info.value.path) == ("image_size", "image")
+        with pytest.raises(JobFailedError) as info:
+            pool.submit(CompareJob(_canonical(small_scene()), b"not a png", "reference")).result(timeout=60)
+        assert (info.value.kind, info.value.path) == ("image", "image")
+    finally:
+        pool.close()
+
+
+def test_image_errors_of_the_pool_become_400_or_422() -> None:
+    from lightlab.api.errors import ApiError
+    from lightlab.api.routes._pool import pool_errors
+
+    for kind, status in (("image_size", 422), ("image", 400)):
+        with pytest.raises(ApiError) as info, pool_errors():
+            raise JobFailedError(kind, "some words without the magic phrase", "image")
+        assert info.value.status == status

@@ -45,6 +45,7 @@ def test_serve_lists_the_lessons_and_stops_on_sigint(tmp_path: Path) -> None:
                 token = found.group(1)
         assert f"serving at http://127.0.0.1:{port}" in output, output
         assert token, output
+        assert output.count(token) == 1, output  # printed once, never logged
 
         base = f"http://127.0.0.1:{port}"
         presets = None

@@ -51,9 +51,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     """One application; the database is migrated and the lessons are loaded before this returns."""
     settings = settings or Settings()
     token = settings.instructor_token
+    token_generated = not token
     if not token:
         token = secrets.token_urlsafe(24)
-        log.warning("no instructor token given: generated one for this run: %s", token)
+        # Never the value itself in a log: `lightlab serve` prints it once to its stdout.
+        log.warning("no instructor token given, so one was generated for this run (`lightlab serve` prints it "
+                    "to its standard output; set LIGHTLAB_INSTRUCTOR_TOKEN to choose one)")
 
     settings.data_dir.mkdir(parents=True, exist_ok=True)
     engine = make_engine(settings.sqlalchemy_url)
@@ -64,7 +67,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     pool = RenderPool(workers=settings.render_workers, queue=settings.render_queue,
                       timeout_s=settings.render_timeout_s, upload_dir=settings.upload_dir,
                       queue_timeout_s=settings.render_queue_timeout_s)
-    state = AppState(settings=settings, instructor_token=token, engine=engine, sessions=session_factory(engine),
+    state = AppState(settings=settings, instructor_token=token, token_generated=token_generated, engine=engine,
+                     sessions=session_factory(engine),
                      database_revision=revision, lessons=lessons, pool=pool,
                      cache=RenderCache(max_bytes=settings.render_cache_bytes,
                                        max_entries=settings.render_cache_entries),

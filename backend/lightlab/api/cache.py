@@ -69,17 +69,20 @@ class RenderCache:
             return value
 
     def put(self, key: str, value: bytes) -> None:
+        with self._lock:
+            self._put_locked(key, value)
+
+    def _put_locked(self, key: str, value: bytes) -> None:
         if len(value) > self.max_bytes or self.max_entries == 0:
             return
-        with self._lock:
-            old = self._items.pop(key, None)
-            if old is not None:
-                self._bytes -= len(old)
-            self._items[key] = value
-            self._bytes += len(value)
-            while self._items and (self._bytes > self.max_bytes or len(self._items) > self.max_entries):
-                _, evicted = self._items.popitem(last=False)
-                self._bytes -= len(evicted)
+        old = self._items.pop(key, None)
+        if old is not None:
+            self._bytes -= len(old)
+        self._items[key] = value
+        self._bytes += len(value)
+        while self._items and (self._bytes > self.max_bytes or len(self._items) > self.max_entries):
+            _, evicted = self._items.popitem(last=False)
+            self._bytes -= len(evicted)
 
     async def get_or_create(self, key: str,
                             start: Callable[[], concurrent.futures.Future[Any]]) -> tuple[bytes, bool]:
@@ -107,10 +110,12 @@ class RenderCache:
         return result, joined
 
     def _finished(self, key: str, future: concurrent.futures.Future[Any]) -> None:
+        # One lock for both, the value first: a request never finds neither the value nor the render.
+        ok = not future.cancelled() and future.exception() is None
         with self._lock:
+            if ok:
+                self._put_locked(key, future.result())
             self._inflight.pop(key, None)
-        if not future.cancelled() and future.exception() is None:
-            self.put(key, future.result())
 
     def stats(self) -> dict[str, int]:
         with self._lock:

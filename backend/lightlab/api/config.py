@@ -13,6 +13,7 @@ from typing import Annotated
 from pydantic import AliasChoices, Field, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
+from ..db.session import normalize_url
 from ..presets import LESSONS_DIR
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
@@ -70,11 +71,7 @@ class Settings(BaseSettings):
         """The database URL, with psycopg 3 as the PostgreSQL driver."""
         if not self.database_url:
             return f"sqlite:///{(self.data_dir / 'lightlab.db').resolve()}"
-        url = self.database_url
-        for prefix in ("postgres://", "postgresql://"):
-            if url.startswith(prefix):
-                return "postgresql+psycopg://" + url[len(prefix):]
-        return url
+        return normalize_url(self.database_url)
 
     @property
     def upload_dir(self) -> Path:

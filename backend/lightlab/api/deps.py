@@ -33,6 +33,7 @@ class AppState:
     pool: RenderPool
     cache: RenderCache
     meshes: MeshStore
+    token_generated: bool = False  # no token was given: `instructor_token` was made for this run
 
 
 def get_state(request: Request) -> AppState:

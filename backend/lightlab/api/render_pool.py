@@ -93,7 +93,10 @@ class WorkerCrashedError(PoolError):
 
 
 class JobFailedError(Exception):
-    """The job's own error, from the worker: `kind` is scene | asset | mesh_limit | renderer | image | bug."""
+    """The job's own error, from the worker: `kind` is scene | asset | mesh_limit | renderer | image | image_size | bug.
+
+    `image` is an unreadable image (400), `image_size` one that is not of the viewport's size (422).
+    """
 
     def __init__(self, kind: str, message: str, path: str = "") -> None:
         super().__init__(message)
@@ -213,21 +216,24 @@ class _JobRunner:
             raise JobFailedError("scene", exc.message, exc.path) from None
         except RendererUnavailable as exc:
             raise JobFailedError("renderer", str(exc)) from None
-        except ImageSizeMismatchError as exc:
-            raise JobFailedError("image", f"{exc} (the scene's viewport, then the image)", "image") from None
+        except ImageSizeMismatchError as exc:  # the route checks the size first: a second guard
+            raise JobFailedError("image_size", f"{exc} (the scene's viewport, then the image)", "image") from None
         return result.to_dict(), png_bytes(heatmap(drawn, maps))
 
     def store_mesh(self, job: MeshJob) -> tuple[str, int, int, bool]:
         from ..meshes import AssetError
         from ..meshes.assets import MeshTooLargeError, content_id
 
+        # A throwaway library: an upload is parsed once and stored, and its mesh must not stay in the
+        # cache of the library that renders (only scene assets are counted for its bounded reset).
+        library = self._new_library()
         ident = content_id(job.data)
         upload_dir = Path(self.config.upload_dir) if self.config.upload_dir else None
         if upload_dir is not None and (upload_dir / f"{ident}.npz").exists():
-            mesh = self.library.resolve(ident)
+            mesh = library.resolve(ident)
             return ident, mesh.vertex_count, mesh.triangle_count, False
         try:
-            stored_id, stored = self.library.store_upload(job.data, job.file_type, job.max_triangles)
+            stored_id, stored = library.store_upload(job.data, job.file_type, job.max_triangles)
         except MeshTooLargeError as exc:
             raise JobFailedError("mesh_limit", str(exc)) from None
         except AssetError as exc:

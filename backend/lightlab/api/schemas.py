@@ -12,7 +12,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, WithJsonSchema
 
-from ..presets import SLUG_MAX, SLUG_PATTERN, TAG_MAX, TAG_PATTERN
+from ..presets import SLUG_MAX, SLUG_PATTERN, Tags
 
 SCENE_REF = "#/components/schemas/Scene"
 
@@ -24,22 +24,17 @@ SceneJSON = Annotated[
 Slug = Annotated[str, Field(pattern=SLUG_PATTERN, min_length=1, max_length=SLUG_MAX,
                             description="lowercase letters, digits and single hyphens: `spot-cutoff`",
                             examples=["my-spotlight"])]
-Tag = Annotated[str, Field(pattern=TAG_PATTERN, min_length=1, max_length=TAG_MAX)]
+def _no_nul(value: str) -> str:
+    """PostgreSQL's text columns cannot hold NUL: refuse it here (422) instead of failing in the database."""
+    if "\x00" in value:
+        raise ValueError("must not contain the NUL character (\\u0000)")
+    return value
 
 
-def _unique(tags: list[str]) -> list[str]:
-    seen: set[str] = set()
-    for i, tag in enumerate(tags):
-        if tag in seen:
-            raise ValueError(f"tag {tag!r} is listed twice (item {i})")
-        seen.add(tag)
-    return tags
-
-
-Tags = Annotated[list[Tag], Field(max_length=20), AfterValidator(_unique)]
-Title = Annotated[str, Field(min_length=1, max_length=200)]
-Description = Annotated[str, Field(max_length=4000)]
-Author = Annotated[str, Field(max_length=200)]
+NoNul = AfterValidator(_no_nul)
+Title = Annotated[str, Field(min_length=1, max_length=200), NoNul]
+Description = Annotated[str, Field(max_length=4000), NoNul]
+Author = Annotated[str, Field(max_length=200), NoNul]
 Version = Annotated[int, Field(ge=1, le=2**31 - 1)]
 Source = Literal["lesson", "instructor"]
 

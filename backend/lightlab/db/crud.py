@@ -97,11 +97,12 @@ def get_preset(session: Session, *, slug: str, include_deleted: bool = False) ->
     return preset
 
 
-def list_versions(session: Session, *, slug: str) -> Sequence[PresetVersion]:
-    """Every version of a preset, newest first (a deleted preset's too: it can be restored)."""
-    get_preset(session, slug=slug, include_deleted=True)
-    return session.scalars(select(PresetVersion).where(PresetVersion.slug == slug)
+def list_versions(session: Session, *, slug: str) -> tuple[Preset, Sequence[PresetVersion]]:
+    """The preset (a deleted one too: it can be restored) and every version of it, newest first."""
+    preset = get_preset(session, slug=slug, include_deleted=True)
+    rows = session.scalars(select(PresetVersion).where(PresetVersion.slug == slug)
                            .order_by(PresetVersion.version.desc())).all()
+    return preset, rows
 
 
 def get_version(session: Session, *, slug: str, version: int) -> PresetVersion:
@@ -142,10 +143,13 @@ def create_preset(session: Session, *, slug: str, content: Content) -> Preset:
     return preset
 
 
-def _conditional_update(session: Session, *, slug: str, expected_version: int, values: dict[str, Any],
+def _conditional_update(session: Session, *, slug: str, expected_version: int | None, values: dict[str, Any],
                         include_deleted: bool = False) -> Preset:
-    """Bump the version from `expected_version` with `values`; raises StaleVersionError or PresetNotFoundError."""
-    where = [Preset.slug == slug, Preset.version == expected_version]
+    """Bump the version from `expected_version` (None: from whatever it is) with `values`; raises
+    StaleVersionError or PresetNotFoundError."""
+    where = [Preset.slug == slug]
+    if expected_version is not None:
+        where.append(Preset.version == expected_version)
     if not include_deleted:
         where.append(Preset.deleted.is_(None))
     changed = _rowcount(session.execute(
@@ -155,6 +159,8 @@ def _conditional_update(session: Session, *, slug: str, expected_version: int, v
     if changed != 1:
         session.rollback()
         current = get_preset(session, slug=slug, include_deleted=include_deleted)  # raises PresetNotFoundError
+        if expected_version is None:  # it was missing at the UPDATE and is back now: still not found then
+            raise PresetNotFoundError(slug)
         raise StaleVersionError(slug, expected_version, current.version)
     return get_preset(session, slug=slug, include_deleted=True)
 
@@ -184,10 +190,11 @@ def rollback_preset(session: Session, *, slug: str, to_version: int, expected_ve
 
 
 def delete_preset(session: Session, *, slug: str, expected_version: int | None = None) -> Preset:
-    """Mark a preset deleted (a new version with action "delete"); its history stays."""
-    if expected_version is None:
-        expected_version = get_preset(session, slug=slug).version
-        session.rollback()
+    """Mark a preset deleted (a new version with action "delete"); its history stays.
+
+    Without `expected_version` it deletes whatever version is current (a single UPDATE: a concurrent
+    edit never makes it stale).
+    """
     stamp = now()
     preset = _conditional_update(session, slug=slug, expected_version=expected_version,
                                  values={"updated": stamp, "deleted": stamp})

@@ -24,6 +24,15 @@ BUSY_TIMEOUT_S = 30
 log = logging.getLogger("lightlab.db")
 
 
+def normalize_url(url: str) -> str:
+    """`url` with psycopg 3 as the PostgreSQL driver (`postgres://` and `postgresql://` become
+    `postgresql+psycopg://`); any other URL as it is."""
+    for prefix in ("postgres://", "postgresql://"):
+        if url.startswith(prefix):
+            return "postgresql+psycopg://" + url[len(prefix):]
+    return url
+
+
 def make_engine(url: str) -> Engine:
     """An engine for `url`; for SQLite the folder is created and the pragmas set on each connection."""
     parsed = make_url(url)
@@ -49,21 +58,18 @@ def session_factory(engine: Engine) -> sessionmaker[Session]:
     return sessionmaker(bind=engine, expire_on_commit=False)
 
 
-def alembic_config(engine: Engine | None = None) -> Config:
+def alembic_config() -> Config:
     """The Alembic configuration of the lab's migrations (no ini file needed)."""
     cfg = Config()
     cfg.set_main_option("script_location", str(MIGRATIONS_DIR))
-    if engine is not None:
-        cfg.set_main_option("sqlalchemy.url", engine.url.render_as_string(hide_password=False).replace("%", "%%"))
-        cfg.attributes["engine"] = engine
     return cfg
 
 
 def upgrade(engine: Engine) -> str | None:
     """Run the migrations up to the newest; answers the revision the database is at now."""
     with engine.begin() as connection:
-        cfg = alembic_config(engine)
-        cfg.attributes["connection"] = connection
+        cfg = alembic_config()
+        cfg.attributes["connection"] = connection  # env.py migrates on it
         command.upgrade(cfg, "head")
     return current_revision(engine)
 

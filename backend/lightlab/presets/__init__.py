@@ -9,18 +9,18 @@ and the others still load.
 
 from __future__ import annotations
 
-import json
 import logging
-import re
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
-from pydantic import AwareDatetime, BaseModel, ConfigDict, Field, ValidationError
+from pydantic import AfterValidator, AwareDatetime, BaseModel, ConfigDict, Field, ValidationError
 
-from ..meshes import DEFAULT_LIBRARY, AssetLibrary, build_mesh
+from ..meshes import DEFAULT_LIBRARY, AssetError, AssetLibrary
 from ..scene import Scene, SceneError, parse_scene
+from ..scene.model import AssetMesh
+from ..scene.validate import format_path
 
 LESSONS_DIR = Path(__file__).resolve().parent / "lessons"
 SLUG_PATTERN = r"^[a-z0-9]+(?:-[a-z0-9]+)*$"
@@ -29,6 +29,21 @@ TAG_PATTERN = SLUG_PATTERN
 TAG_MAX = 40
 
 log = logging.getLogger("lightlab.presets")
+
+Tag = Annotated[str, Field(pattern=TAG_PATTERN, min_length=1, max_length=TAG_MAX)]
+
+
+def _unique(tags: list[str]) -> list[str]:
+    seen: set[str] = set()
+    for i, tag in enumerate(tags):
+        if tag in seen:
+            raise ValueError(f"tag {tag!r} is listed twice (item {i})")
+        seen.add(tag)
+    return tags
+
+
+# Lowercase slugs, each at most once: a lesson's and an instructor preset's (api/schemas.py).
+Tags = Annotated[list[Tag], Field(max_length=20), AfterValidator(_unique)]
 
 
 class LessonFile(BaseModel):
@@ -40,7 +55,7 @@ class LessonFile(BaseModel):
     title: str = Field(min_length=1, max_length=200)
     description: str = Field(max_length=4000)
     author: str = Field(max_length=200)
-    tags: list[str] = Field(max_length=20)
+    tags: Tags
     created: AwareDatetime
     updated: AwareDatetime
     scene: dict[str, Any]
@@ -70,7 +85,11 @@ class LessonSet:
 
 def _first_validation_error(exc: ValidationError) -> str:
     err = exc.errors(include_url=False)[0]
-    path = ".".join(str(p) for p in err["loc"])
+    if err["type"] == "json_invalid":
+        return f"not valid JSON: {err.get('ctx', {}).get('error', err['msg'])}"
+    if err["type"] == "model_type" and not err["loc"]:
+        return "a lesson file must be a JSON object"
+    path = format_path(tuple(err["loc"]))
     message = "is required" if err["type"] == "missing" else err["msg"]
     return f"{path}: {message}" if path else message
 
@@ -78,28 +97,25 @@ def _first_validation_error(exc: ValidationError) -> str:
 def load_lesson(path: Path, assets: AssetLibrary = DEFAULT_LIBRARY) -> Lesson:
     """One lesson file; raises ValueError saying what is wrong (the scene's errors with their path)."""
     try:
-        raw = json.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise ValueError(f"cannot read it: {exc}") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
-    if not isinstance(raw, dict):
-        raise ValueError("a lesson file must be a JSON object")
     try:
-        meta = LessonFile.model_validate_json(json.dumps(raw))
+        meta = LessonFile.model_validate_json(text)
     except ValidationError as exc:
         raise ValueError(_first_validation_error(exc)) from None
     if meta.slug != path.stem:
         raise ValueError(f'slug: must be the file name without .json ("{path.stem}"), got "{meta.slug}"')
-    for i, tag in enumerate(meta.tags):
-        if not re.match(TAG_PATTERN, tag) or len(tag) > TAG_MAX:
-            raise ValueError(f"tags[{i}]: must be lowercase letters, digits and hyphens (got {tag!r})")
     # The lesson text travels with the scene (a shared link, the cross-check) unless it has its own.
     scene_json = meta.scene if meta.scene.get("description") else {**meta.scene, "description": meta.description}
     try:
         scene = parse_scene(scene_json)
         for k, obj in enumerate(scene.objects):
-            build_mesh(obj.mesh, assets, f"objects[{k}].mesh")  # an asset that does not exist is an error now
+            if isinstance(obj.mesh, AssetMesh):  # an asset that does not exist is an error now
+                try:
+                    assets.resolve(obj.mesh.asset)
+                except AssetError as exc:
+                    raise SceneError(f"objects[{k}].mesh.asset", str(exc)) from None
     except SceneError as exc:
         raise ValueError(f"scene.{exc}" if exc.path else f"scene: {exc}") from None
     return Lesson(slug=meta.slug, title=meta.title, description=meta.description, author=meta.author,

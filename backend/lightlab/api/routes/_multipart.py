@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
 from starlette.datastructures import FormData, UploadFile
 from starlette.requests import Request
 
@@ -14,11 +17,16 @@ def is_multipart(request: Request) -> bool:
     return request.headers.get("content-type", "").lower().startswith("multipart/form-data")
 
 
-async def read_form(request: Request, *, expected: str, max_part_bytes: int) -> FormData:
-    """The form, or 400 saying what the body should be."""
+@asynccontextmanager
+async def read_form(request: Request, *, expected: str, max_part_bytes: int) -> AsyncIterator[FormData]:
+    """`async with read_form(...) as form`: the form, or 400 saying what the body should be.
+
+    The form is closed on leaving (its spooled temporary files with it), answer or error.
+    """
     if not is_multipart(request):
         raise ApiError(400, f"the body must be multipart/form-data with {expected}")
-    return await request.form(max_files=4, max_fields=8, max_part_size=max_part_bytes)
+    async with request.form(max_files=4, max_fields=8, max_part_size=max_part_bytes) as form:
+        yield form
 
 
 def text_field(form: FormData, name: str, *, required: bool = True) -> str | None:

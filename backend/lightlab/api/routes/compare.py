@@ -21,6 +21,8 @@ from .render import Renderer
 
 router = APIRouter(tags=["compare"])
 
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
 COMPARE_BODY = {
     "requestBody": {
         "required": True,
@@ -45,11 +47,26 @@ COMPARE_BODY = {
 }
 
 
+def _declared_size(data: bytes) -> tuple[int, int] | None:
+    """The width and height a PNG's IHDR chunk declares (without Pillow), or None."""
+    if len(data) >= 24 and data[:8] == PNG_SIGNATURE and data[12:16] == b"IHDR":
+        return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    return None
+
+
 def _check_png(data: bytes, width: int, height: int) -> None:
-    """400 for a file that is not a PNG, 422 for one of the wrong size (read from its header only)."""
+    """400 for a file that is not a PNG, 422 for one of the wrong size (read from its header only).
+
+    `Image.open` reads the header and no pixels, so an image whose header declares another size
+    than the viewport (a decompression bomb among them) is refused before any pixel is decoded.
+    """
     try:
         with Image.open(io.BytesIO(data)) as im:
             fmt, size = im.format, im.size
+    except Image.DecompressionBombError:  # a plain Exception, not an OSError: Pillow refused the header
+        declared = _declared_size(data)
+        what = f"{declared[0]}x{declared[1]}" if declared else "larger than the server reads"
+        raise ApiError(422, f"image: is {what}, the scene's viewport is {width}x{height}", "image") from None
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
         raise ApiError(400, f"image: not a readable PNG ({exc})", "image") from None
     if fmt != "PNG":
@@ -69,18 +86,18 @@ async def compare(request: Request, state: StateDep) -> CompareResult:
     """The spec's comparison of `image` against the scene drawn by `renderer`, with the reference
     renderer's triangle-id buffer deciding which differences lie on edges, and a diff heatmap."""
     settings = state.settings
-    form = await read_form(request, expected='a "scene" field (JSON) and an "image" part (PNG)',
-                           max_part_bytes=settings.max_body_bytes)
-    scene_text = text_field(form, "scene")
-    renderer = text_field(form, "renderer", required=False) or "reference"
-    if renderer not in get_args(Renderer):
-        raise ApiError(422, f"renderer: must be one of {', '.join(get_args(Renderer))} (got {renderer!r})",
-                       "renderer")
-    assert scene_text is not None
-    prepared = await run_in_threadpool(prepare, scene_text, renderer=renderer, settings=settings,
-                                       meshes=state.meshes, prefix="scene")
-    image = await read_limited(file_field(form, "image"), "image", settings.max_body_bytes)
-    _check_png(image, prepared.scene.viewport.width, prepared.scene.viewport.height)
+    async with read_form(request, expected='a "scene" field (JSON) and an "image" part (PNG)',
+                         max_part_bytes=settings.max_body_bytes) as form:
+        scene_text = text_field(form, "scene")
+        renderer = text_field(form, "renderer", required=False) or "reference"
+        if renderer not in get_args(Renderer):
+            raise ApiError(422, f"renderer: must be one of {', '.join(get_args(Renderer))} (got {renderer!r})",
+                           "renderer")
+        assert scene_text is not None
+        prepared = await run_in_threadpool(prepare, scene_text, renderer=renderer, settings=settings,
+                                           meshes=state.meshes, prefix="scene")
+        image = await read_limited(file_field(form, "image"), "image", settings.max_body_bytes)
+        _check_png(image, prepared.scene.viewport.width, prepared.scene.viewport.height)
     with pool_errors(scene_prefix="scene"):
         figures, heatmap_png = await state.pool.run(CompareJob(prepared.canonical, image, renderer))
     return CompareResult(renderer=renderer, **figures, heatmap_png_base64=base64.b64encode(heatmap_png).decode())

@@ -53,17 +53,17 @@ async def upload_mesh(request: Request, state: StateDep, response: Response) -> 
     """OBJ, STL, PLY, OFF or GLB, read with trimesh and stored under the sha256 of the file. A broken
     or hostile file, or one over the limits (file size, triangles), gets 400 or 413 saying why."""
     settings = state.settings
-    form = await read_form(request, expected='a "file" part (the mesh file)', max_part_bytes=64 * 1024)
-    upload = file_field(form, "file")
-    suffix = PurePosixPath(upload.filename or "").suffix.lower().lstrip(".")
-    if not suffix:
-        raise ApiError(400, f"file: the file name must end in its type: .{', .'.join(FORMATS)} "
-                            f"(got {upload.filename!r})", "file")
-    if suffix not in FORMATS:
-        raise ApiError(400, f"file: unsupported mesh format .{suffix} (allowed: .{', .'.join(FORMATS)})", "file")
-    data = await read_limited(upload, "file", settings.max_upload_bytes)
-    if not data:
-        raise ApiError(400, "file: the file is empty", "file")
+    async with read_form(request, expected='a "file" part (the mesh file)', max_part_bytes=64 * 1024) as form:
+        upload = file_field(form, "file")
+        suffix = PurePosixPath(upload.filename or "").suffix.lower().lstrip(".")
+        if not suffix:
+            raise ApiError(400, f"file: the file name must end in its type: .{', .'.join(FORMATS)} "
+                                f"(got {upload.filename!r})", "file")
+        if suffix not in FORMATS:
+            raise ApiError(400, f"file: unsupported mesh format .{suffix} (allowed: .{', .'.join(FORMATS)})", "file")
+        data = await read_limited(upload, "file", settings.max_upload_bytes)
+        if not data:
+            raise ApiError(400, "file: the file is empty", "file")
     with pool_errors(asset_status=400):
         ident, vertex_count, triangle_count, created = await state.pool.run(
             MeshJob(data, suffix, settings.max_upload_triangles))

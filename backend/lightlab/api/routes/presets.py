@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Path, Query, Response
+from fastapi import APIRouter, Depends, Path, Query, Response
 
 from ...db import crud
 from ...db.models import Preset, PresetVersion
@@ -37,20 +37,16 @@ VersionPath = Annotated[int, Path(description="a version number", ge=1, le=2**31
 WRITE_ERRORS = (400, 401, 403, 413, 422)
 
 
-def _lesson_fields(lesson: Lesson) -> dict[str, Any]:
-    return {"slug": lesson.slug, "title": lesson.title, "description": lesson.description, "author": lesson.author,
-            "tags": lesson.tags, "created": lesson.created, "updated": lesson.updated, "version": 1,
-            "source": "lesson"}
-
-
-def _preset_fields(preset: Preset) -> dict[str, Any]:
-    return {"slug": preset.slug, "title": preset.title, "description": preset.description, "author": preset.author,
-            "tags": list(preset.tags), "created": preset.created, "updated": preset.updated,
-            "version": preset.version, "source": "instructor"}
+def _summary_fields(item: Lesson | Preset) -> dict[str, Any]:
+    """The fields of a PresetSummary, of a lesson (always version 1) or of an instructor's preset."""
+    version, source = (1, "lesson") if isinstance(item, Lesson) else (item.version, "instructor")
+    return {"slug": item.slug, "title": item.title, "description": item.description, "author": item.author,
+            "tags": list(item.tags), "created": item.created, "updated": item.updated,
+            "version": version, "source": source}
 
 
 def _full(preset: Preset) -> PresetPublic:
-    return PresetPublic(**_preset_fields(preset), scene=preset.scene)
+    return PresetPublic(**_summary_fields(preset), scene=preset.scene)
 
 
 def _valid_slug(slug: str) -> bool:
@@ -68,6 +64,18 @@ def _refuse_lesson(state: AppState, slug: str) -> None:
     if slug in state.lessons.lessons:
         raise ApiError(403, f"{slug!r} is a lesson preset shipped with the lab: read-only (create an instructor "
                             "preset with another slug from its scene)", "slug")
+
+
+def _writable_slug(slug: SlugPath, state: StateDep) -> str:
+    """The slug of a write route: 403 for a lesson's, 404 for one no preset can have."""
+    _refuse_lesson(state, slug)
+    if not _valid_slug(slug):
+        raise _not_found(slug)
+    return slug
+
+
+# After InstructorDep in a route's parameters: the token is checked first.
+WritableSlug = Annotated[str, Depends(_writable_slug)]
 
 
 def _checked_scene(state: AppState, scene: dict[str, Any]) -> dict[str, Any]:
@@ -89,8 +97,8 @@ def _stale(exc: crud.StaleVersionError) -> ApiError:
 def list_presets(state: StateDep, session: SessionDep) -> PresetsPublic:
     """The lesson presets (`source: "lesson"`), then the instructors' (`source: "instructor"`), each by slug."""
     lessons = sorted(state.lessons.lessons.values(), key=lambda lesson: lesson.slug)
-    data = [PresetSummary(**_lesson_fields(lesson)) for lesson in lessons]
-    data += [PresetSummary(**_preset_fields(p)) for p in crud.list_presets(session)
+    data = [PresetSummary(**_summary_fields(lesson)) for lesson in lessons]
+    data += [PresetSummary(**_summary_fields(p)) for p in crud.list_presets(session)
              if p.slug not in state.lessons.lessons]
     return PresetsPublic(data=data, count=len(data))
 
@@ -100,7 +108,7 @@ def list_presets(state: StateDep, session: SessionDep) -> PresetsPublic:
 def get_preset(slug: SlugPath, state: StateDep, session: SessionDep) -> PresetPublic:
     lesson = state.lessons.lessons.get(slug)
     if lesson is not None:
-        return PresetPublic(**_lesson_fields(lesson), scene=lesson.scene)
+        return PresetPublic(**_summary_fields(lesson), scene=lesson.scene)
     if not _valid_slug(slug):
         raise _not_found(slug)
     try:
@@ -123,8 +131,7 @@ def list_versions(slug: SlugPath, state: StateDep, session: SessionDep) -> Prese
     if not _valid_slug(slug):
         raise _not_found(slug)
     try:
-        preset = crud.get_preset(session, slug=slug, include_deleted=True)
-        rows = crud.list_versions(session, slug=slug)
+        preset, rows = crud.list_versions(session, slug=slug)
     except crud.PresetNotFoundError:
         raise _not_found(slug) from None
     return PresetVersionsPublic(slug=slug, current_version=preset.version, deleted=preset.deleted,
@@ -168,13 +175,10 @@ def create_preset(body: PresetCreate, _: InstructorDep, state: StateDep, session
 
 @router.patch("/{slug}", summary="Edit an instructor preset", response_model=PresetPublic,
               responses=responses(*WRITE_ERRORS, 404, 409))
-def update_preset(slug: SlugPath, body: PresetUpdate, _: InstructorDep, state: StateDep,
+def update_preset(_: InstructorDep, slug: WritableSlug, body: PresetUpdate, state: StateDep,
                   session: SessionDep) -> PresetPublic:
     """Change the fields given; `version` is the version the edit started from (a stale one gets 409 with
     the current version, in the message and in `X-Current-Version`)."""
-    _refuse_lesson(state, slug)
-    if not _valid_slug(slug):
-        raise _not_found(slug)
     changes = body.model_dump(exclude_none=True, exclude={"version", "scene"})
     if body.scene is not None:
         changes["scene"] = _checked_scene(state, body.scene)
@@ -190,13 +194,10 @@ def update_preset(slug: SlugPath, body: PresetUpdate, _: InstructorDep, state: S
 
 @router.post("/{slug}/rollback", summary="Bring an earlier version back", response_model=PresetPublic,
              responses=responses(*WRITE_ERRORS, 404, 409))
-def rollback_preset(slug: SlugPath, body: PresetRollback, _: InstructorDep, state: StateDep,
+def rollback_preset(_: InstructorDep, slug: WritableSlug, body: PresetRollback,
                     session: SessionDep) -> PresetPublic:
     """The content of `to_version` becomes the next version (history is never rewritten); restores a
     deleted preset too."""
-    _refuse_lesson(state, slug)
-    if not _valid_slug(slug):
-        raise _not_found(slug)
     try:
         return _full(crud.rollback_preset(session, slug=slug, to_version=body.to_version,
                                           expected_version=body.version))
@@ -212,13 +213,10 @@ def rollback_preset(slug: SlugPath, body: PresetRollback, _: InstructorDep, stat
 @router.delete("/{slug}", summary="Delete an instructor preset", status_code=204, response_class=Response,
                responses={204: {"description": "Deleted (its history is kept)"},
                           **responses(401, 403, 404, 409, 422)})
-def delete_preset(slug: SlugPath, _: InstructorDep, state: StateDep, session: SessionDep,
+def delete_preset(_: InstructorDep, slug: WritableSlug, session: SessionDep,
                   version: Annotated[int | None, Query(ge=1, le=2**31 - 1,
                                                        description="the version the deletion started from; "
                                                                    "a stale one gets 409")] = None) -> Response:
-    _refuse_lesson(state, slug)
-    if not _valid_slug(slug):
-        raise _not_found(slug)
     try:
         crud.delete_preset(session, slug=slug, expected_version=version)
     except crud.PresetNotFoundError as exc:

@@ -13,6 +13,7 @@ from alembic import context
 from sqlalchemy import Connection, create_engine
 
 from lightlab.db.models import Base
+from lightlab.db.session import normalize_url
 
 config = context.config
 target_metadata = Base.metadata
@@ -23,10 +24,7 @@ def _url() -> str:
     url = config.get_main_option("sqlalchemy.url") or os.environ.get("DATABASE_URL")
     if not url:
         raise SystemExit("set DATABASE_URL (for example sqlite:///data/lightlab.db)")
-    for prefix in ("postgres://", "postgresql://"):
-        if url.startswith(prefix):
-            return "postgresql+psycopg://" + url[len(prefix):]
-    return url
+    return normalize_url(url)
 
 
 def _migrate(connection: Connection) -> None:

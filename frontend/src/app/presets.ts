@@ -2,7 +2,7 @@
  * Presets from the service: `GET /api/presets` (the list) and `GET /api/presets/{slug}` (one, with
  * its lesson text, `description`, and its `scene`).
  */
-import { serviceMessage } from './service';
+import { request } from './service';
 
 export interface PresetSummary {
   slug: string;
@@ -20,8 +20,7 @@ function asSummary(item: unknown): PresetSummary | null {
 
 /** The presets the service offers (`{"data": [...]}`, or a plain array). */
 export async function listPresets(base = 'api/'): Promise<PresetSummary[]> {
-  const response = await fetch(`${base}presets`);
-  if (!response.ok) throw new Error(`the service answered HTTP ${response.status}`);
+  const response = await request(`${base}presets`);
   const body = (await response.json()) as unknown;
   const items = Array.isArray(body)
     ? body
@@ -38,9 +37,8 @@ export interface Preset extends PresetSummary {
 
 /** One preset, with its scene. */
 export async function fetchPreset(slug: string, base = 'api/'): Promise<Preset> {
-  const response = await fetch(`${base}presets/${encodeURIComponent(slug)}`);
+  const response = await request(`${base}presets/${encodeURIComponent(slug)}`);
   const body = await response.json().catch(() => null) as unknown;
-  if (!response.ok) throw new Error(serviceMessage(body) ?? `no preset '${slug}' (HTTP ${response.status})`);
   const o = (body ?? {}) as Record<string, unknown>;
   if (o.scene === undefined) throw new Error(`the service sent no scene for preset '${slug}'`);
   return {

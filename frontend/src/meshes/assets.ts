@@ -3,6 +3,7 @@
  * `GET /api/meshes/{name}` -> {"id", "vertex_count", "triangle_count", "positions": [[x,y,z]...],
  * "normals": [...], "indices": [[i,j,k]...], "colors": [[r,g,b,a]...] | null}.
  */
+import { request, ServiceError } from '../app/service';
 import { meshFromArrays, type Mesh } from './mesh';
 
 export interface MeshResponse {
@@ -18,12 +19,6 @@ export interface MeshResponse {
 /** An asset that cannot be had; the message says why (the service's own words where it gave some). */
 export class AssetError extends Error {
   override name = 'AssetError';
-}
-
-/** The service's own words: `{"error": {"status", "message", "path"?}}`. */
-function describeFailure(status: number, body: unknown): string {
-  const message = (body as { error?: { message?: unknown } } | null)?.error?.message;
-  return typeof message === 'string' ? message : `the service answered HTTP ${status}`;
 }
 
 /** Fetches assets once each; a failed fetch is not cached, so it can be retried. */
@@ -43,14 +38,15 @@ export class AssetLoader {
   }
 
   private async fetchMesh(name: string): Promise<Mesh> {
-    let response: Response;
+    let body: unknown;
     try {
-      response = await fetch(`${this.baseUrl}${encodeURIComponent(name)}`);
+      // A time limit, and the service's own words when it refuses (`request` turns both into messages).
+      const response = await request(`${this.baseUrl}${encodeURIComponent(name)}`);
+      body = await response.json().catch(() => null) as unknown;
     } catch (err) {
-      throw new AssetError(`cannot reach the service for asset '${name}': ${String(err)}`);
+      if (err instanceof ServiceError && err.status !== null) throw new AssetError(err.message); // its own words
+      throw new AssetError(`asset '${name}': ${err instanceof Error ? err.message : String(err)}`);
     }
-    const body = await response.json().catch(() => null) as unknown;
-    if (!response.ok) throw new AssetError(describeFailure(response.status, body));
     const m = body as MeshResponse | null;
     if (m === null || !Array.isArray(m.positions) || !Array.isArray(m.normals) || !Array.isArray(m.indices)) {
       throw new AssetError(`the service sent no mesh for asset '${name}'`);

@@ -16,7 +16,7 @@ import { SceneError } from '../scene';
 import { compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, viewMatrix } from '../transforms';
 import { ATTRIBUTES, createGeometry, deleteGeometry, type Geometry } from './geometry';
 import { createProgramInfo, setUniforms, type ProgramInfo, type UniformValue } from './program';
-import { shaderSource, variantFor, type Variant } from './shaders';
+import { shaderSource, VARIANTS, variantFor, type Variant } from './shaders';
 import { newStats, type RenderStats } from './stats';
 
 const MAX_LIGHTS = 8;
@@ -89,7 +89,7 @@ export class Renderer {
 
   /** Compile every variant now (so that a later state change never waits for a compile). */
   warmUp(): void {
-    for (const v of ['gouraud-smooth', 'gouraud-flat', 'per-fragment'] as const) this.program(v);
+    for (const v of VARIANTS) this.program(v);
   }
 
   /**

@@ -19,9 +19,7 @@ from sqlalchemy import CursorResult, Result, insert, select, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
-from .models import Preset, PresetVersion
-
-CONTENT_FIELDS = ("title", "description", "author", "tags", "scene")
+from .models import CONTENT_FIELDS, Preset, PresetVersion
 
 
 class PresetNotFoundError(LookupError):

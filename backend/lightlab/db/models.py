@@ -46,24 +46,32 @@ class Base(DeclarativeBase):
     pass
 
 
-class Preset(Base):
-    """A preset as it is now (its latest version)."""
+class PresetContent:
+    """What an edit writes and a version keeps: the same columns in `presets` and `preset_versions`."""
 
-    __tablename__ = "presets"
-
-    slug: Mapped[str] = mapped_column(String(SLUG_LENGTH), primary_key=True)
     title: Mapped[str] = mapped_column(String(TITLE_LENGTH))
     description: Mapped[str] = mapped_column(Text, default="")
     author: Mapped[str] = mapped_column(String(AUTHOR_LENGTH), default="")
     tags: Mapped[list[str]] = mapped_column(JSONType, default=list)
     scene: Mapped[dict[str, Any]] = mapped_column(JSONType)
+
+
+CONTENT_FIELDS = tuple(PresetContent.__annotations__)  # title, description, author, tags, scene
+
+
+class Preset(PresetContent, Base):
+    """A preset as it is now (its latest version)."""
+
+    __tablename__ = "presets"
+
+    slug: Mapped[str] = mapped_column(String(SLUG_LENGTH), primary_key=True)
     version: Mapped[int] = mapped_column(Integer)
     created: Mapped[datetime] = mapped_column(UTCDateTime)
     updated: Mapped[datetime] = mapped_column(UTCDateTime)
     deleted: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True, default=None)
 
 
-class PresetVersion(Base):
+class PresetVersion(PresetContent, Base):
     """One version of a preset: its whole content after one write."""
 
     __tablename__ = "preset_versions"
@@ -73,9 +81,4 @@ class PresetVersion(Base):
     version: Mapped[int] = mapped_column(Integer, primary_key=True)
     action: Mapped[str] = mapped_column(String(16))  # create | update | rollback | delete
     rolled_back_to: Mapped[int | None] = mapped_column(Integer, nullable=True, default=None)
-    title: Mapped[str] = mapped_column(String(TITLE_LENGTH))
-    description: Mapped[str] = mapped_column(Text, default="")
-    author: Mapped[str] = mapped_column(String(AUTHOR_LENGTH), default="")
-    tags: Mapped[list[str]] = mapped_column(JSONType, default=list)
-    scene: Mapped[dict[str, Any]] = mapped_column(JSONType)
     written: Mapped[datetime] = mapped_column(UTCDateTime)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from typing import Any
 
 from starlette.datastructures import FormData, UploadFile
 from starlette.requests import Request
@@ -11,6 +12,16 @@ from starlette.requests import Request
 from ..errors import ApiError
 
 CHUNK = 1 << 20
+
+
+def multipart_body(properties: dict[str, Any], required: list[str],
+                   encoding: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The `openapi_extra` documenting a required multipart/form-data body (routes read the form
+    themselves, with the service's limits, so FastAPI cannot describe it on its own)."""
+    media: dict[str, Any] = {"schema": {"type": "object", "required": required, "properties": properties}}
+    if encoding is not None:
+        media["encoding"] = encoding
+    return {"requestBody": {"required": True, "content": {"multipart/form-data": media}}}
 
 
 def is_multipart(request: Request) -> bool:

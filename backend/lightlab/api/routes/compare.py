@@ -15,7 +15,7 @@ from ..errors import ApiError, responses
 from ..render_pool import CompareJob
 from ..scenes import prepare
 from ..schemas import SCENE_REF, CompareResult
-from ._multipart import file_field, read_form, read_limited, text_field
+from ._multipart import file_field, multipart_body, read_form, read_limited, text_field
 from ._pool import pool_errors
 from .render import Renderer
 
@@ -23,28 +23,16 @@ router = APIRouter(tags=["compare"])
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
-COMPARE_BODY = {
-    "requestBody": {
-        "required": True,
-        "content": {
-            "multipart/form-data": {
-                "schema": {
-                    "type": "object",
-                    "required": ["scene", "image"],
-                    "properties": {
-                        "scene": {"allOf": [{"$ref": SCENE_REF}],
-                                  "description": "the scene, as JSON text"},
-                        "image": {"type": "string", "format": "binary",
-                                  "description": "a PNG of the scene's viewport size"},
-                        "renderer": {"type": "string", "enum": list(get_args(Renderer)), "default": "reference",
-                                     "description": "the renderer the image is compared with"},
-                    },
-                },
-                "encoding": {"scene": {"contentType": "application/json"}, "image": {"contentType": "image/png"}},
-            }
-        },
-    }
-}
+COMPARE_BODY = multipart_body(
+    {
+        "scene": {"allOf": [{"$ref": SCENE_REF}], "description": "the scene, as JSON text"},
+        "image": {"type": "string", "format": "binary", "description": "a PNG of the scene's viewport size"},
+        "renderer": {"type": "string", "enum": list(get_args(Renderer)), "default": "reference",
+                     "description": "the renderer the image is compared with"},
+    },
+    required=["scene", "image"],
+    encoding={"scene": {"contentType": "application/json"}, "image": {"contentType": "image/png"}},
+)
 
 
 def _declared_size(data: bytes) -> tuple[int, int] | None:

@@ -15,28 +15,16 @@ from ..errors import ApiError, responses
 from ..meshstore import NAME_PATTERN
 from ..render_pool import MeshJob
 from ..schemas import MeshData, MeshInfo
-from ._multipart import file_field, read_form, read_limited
+from ._multipart import file_field, multipart_body, read_form, read_limited
 from ._pool import pool_errors
 
 router = APIRouter(prefix="/meshes", tags=["meshes"])
 
-UPLOAD_BODY = {
-    "requestBody": {
-        "required": True,
-        "content": {
-            "multipart/form-data": {
-                "schema": {
-                    "type": "object",
-                    "required": ["file"],
-                    "properties": {
-                        "file": {"type": "string", "format": "binary",
-                                 "description": f"a mesh file; its type from the extension: {', '.join(FORMATS)}"},
-                    },
-                },
-            }
-        },
-    }
-}
+UPLOAD_BODY = multipart_body(
+    {"file": {"type": "string", "format": "binary",
+              "description": f"a mesh file; its type from the extension: {', '.join(FORMATS)}"}},
+    required=["file"],
+)
 
 
 @router.post(

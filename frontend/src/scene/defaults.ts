@@ -13,7 +13,8 @@ type JsonObject = Record<string, unknown>;
 const WHITE: RGBA = [1, 1, 1, 1];
 const BLACK: RGBA = [0, 0, 0, 1];
 
-function present(obj: JsonObject, key: string): boolean {
+/** Whether `obj` has `key` with a value (a key set to undefined counts as missing, like JSON). */
+export function present(obj: JsonObject, key: string): boolean {
   return Object.prototype.hasOwnProperty.call(obj, key) && obj[key] !== undefined;
 }
 

@@ -9,7 +9,7 @@
  * pydantic reports first: fields in definition order, depth first; a model's unknown fields after
  * its declared ones; a model's own checks only once all its fields are valid.
  */
-import { fillModel } from './defaults';
+import { fillModel, present } from './defaults';
 import { pyJsonDumps, pyStrRepr, fmt } from './pyformat';
 import { fieldsOf, modelSchema, refName, ROOT_MODEL, type SchemaNode } from './schema';
 import type { FilledScene } from './filled';
@@ -42,10 +42,6 @@ type JsonObject = Record<string, unknown>;
 
 function isObject(v: unknown): v is JsonObject {
   return typeof v === 'object' && v !== null && !Array.isArray(v);
-}
-
-function has(obj: JsonObject, key: string): boolean {
-  return Object.prototype.hasOwnProperty.call(obj, key) && obj[key] !== undefined;
 }
 
 // ---------------------------------------------------------------- paths (validate.py: format_path)
@@ -117,12 +113,12 @@ const PRIMITIVES = ['sphere', 'cube', 'plane', 'torus'];
 /** model.py `_mesh_kind`. */
 function meshKind(v: unknown): string | null {
   if (!isObject(v)) return null;
-  if (has(v, 'primitive')) {
+  if (present(v, 'primitive')) {
     const p = v.primitive;
     return typeof p === 'string' && PRIMITIVES.includes(p) ? p : null;
   }
-  if (has(v, 'asset')) return 'asset';
-  if (has(v, 'positions')) return 'inline';
+  if (present(v, 'asset')) return 'asset';
+  if (present(v, 'positions')) return 'inline';
   return null;
 }
 
@@ -138,7 +134,7 @@ function projectionKind(v: unknown): string {
 /** model.py `_op_kind`. */
 function opKind(v: unknown): string | null {
   if (isObject(v)) {
-    for (const key of ['translate', 'rotate', 'scale']) if (has(v, key)) return key;
+    for (const key of ['translate', 'rotate', 'scale']) if (present(v, key)) return key;
   }
   return null;
 }
@@ -413,7 +409,7 @@ function validateModel(v: unknown, name: string, loc: Loc, known?: unknown): Fai
   const props = schema.properties ?? {};
   const required = schema.required ?? [];
   for (const field of fieldsOf(name)) {
-    if (has(v, field)) {
+    if (present(v, field)) {
       const bad = validateNode(v[field], props[field] as SchemaNode, [...loc, field], itemOf(known, field));
       if (bad !== null) return bad;
       const check = FIELD_CHECKS[name]?.[field]?.(v[field]);

@@ -14,15 +14,12 @@ import { AssetLoader, buildMesh, meshKey, type Mesh } from '../meshes/build';
 import type { FilledColorMaterial, FilledScene, MeshSpec } from '../scene';
 import { SceneError } from '../scene';
 import { compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, viewMatrix } from '../transforms';
+import { COLOR_MATERIAL, MAX_LIGHTS, NORMALS } from './constants';
 import { ATTRIBUTES, createGeometry, deleteGeometry, type Geometry } from './geometry';
 import { createProgramInfo, setUniforms, type ProgramInfo, type UniformValue } from './program';
 import { shaderSource, VARIANTS, variantFor, type Variant } from './shaders';
 import { newStats, type RenderStats } from './stats';
 
-const MAX_LIGHTS = 8;
-const COLOR_MATERIAL_MODES: Record<FilledColorMaterial['mode'], number> = {
-  emission: 0, ambient: 1, diffuse: 2, specular: 3, ambient_and_diffuse: 4,
-};
 
 /** The WebGL context the lab needs: an opaque RGB framebuffer, no multisampling, kept for snapshots. */
 export const CONTEXT_ATTRIBUTES: WebGLContextAttributes = {
@@ -192,7 +189,7 @@ export class Renderer {
       u_viewport: [scene.viewport.width, scene.viewport.height],
       u_lighting: scene.lighting,
       u_two_side_lit: lm.two_side && scene.lighting,
-      u_normal_mode: scene.normalize ? 1 : scene.rescale_normal ? 2 : 0,
+      u_normal_mode: scene.normalize ? NORMALS.normalize : scene.rescale_normal ? NORMALS.rescale : NORMALS.as_they_are,
       'u_light_model.ambient': lm.ambient,
       'u_light_model.local_viewer': lm.local_viewer,
       'u_light_model.two_side': lm.two_side,
@@ -240,7 +237,7 @@ function to8bitLevel(c: number): number {
 
 function cmMode(cm: FilledColorMaterial | null, side: Side): number {
   const mode = colorMaterialMode(cm, side);
-  return mode === null ? -1 : COLOR_MATERIAL_MODES[mode];
+  return COLOR_MATERIAL[mode ?? 'none'];
 }
 
 function materialUniforms(side: Side, m: MaterialTerms): Record<string, UniformValue> {

@@ -2,6 +2,7 @@
  * The uniforms of the fixed-function state, as structs whose fields are the scene format's
  * (lights[i], material, light_model), placed in eye coordinates on the CPU.
  */
+import { COLOR_MATERIAL, defines, NORMALS } from '../constants';
 
 /** GL_LIGHT0..7: u_lights[i] is scene.lights[i] (disabled or absent: enabled = false). */
 export const lightsPars = /* glsl */ `
@@ -34,12 +35,7 @@ struct Material {
 uniform Material u_material[2];        // [0] front, [1] back
 uniform int u_color_material_mode[2];  // per side: which property the vertex color replaces
 
-#define COLOR_MATERIAL_NONE -1
-#define COLOR_MATERIAL_EMISSION 0
-#define COLOR_MATERIAL_AMBIENT 1
-#define COLOR_MATERIAL_DIFFUSE 2
-#define COLOR_MATERIAL_SPECULAR 3
-#define COLOR_MATERIAL_AMBIENT_AND_DIFFUSE 4
+${defines('COLOR_MATERIAL', COLOR_MATERIAL)}
 
 // e_cm, a_cm, d_cm, s_cm, s of one side; glColorMaterial swaps in the vertex color.
 Material materialTerms(Material side, int mode, vec4 vertexColor) {
@@ -72,9 +68,7 @@ uniform mat3 u_normal_matrix;   // inverse-transpose of the modelview's upper 3x
 uniform int u_normal_mode;      // 0: as it is, 1: GL_NORMALIZE, 2: GL_RESCALE_NORMAL
 uniform float u_rescale_factor; // 1 / sqrt(m31^2 + m32^2 + m33^2) of the inverse modelview
 
-#define NORMALS_AS_THEY_ARE 0
-#define NORMALS_NORMALIZE 1
-#define NORMALS_RESCALE 2
+${defines('NORMALS', NORMALS)}
 
 // n = inverse-transpose(MV) n, then GL_NORMALIZE, GL_RESCALE_NORMAL or neither.
 vec3 eyeNormal(vec3 normal) {

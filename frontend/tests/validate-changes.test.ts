@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { setAt } from '../src/app/controls';
+import { setAt } from '../src/app/dom';
 import { decodeSceneText, parseScene, SceneError, validateScene } from '../src/scene';
 
 const INLINE = {

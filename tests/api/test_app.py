@@ -144,6 +144,7 @@ def test_openapi_documents_every_route_and_its_errors(client: TestClient) -> Non
         ("/api/presets/{slug}/versions/{version}", "get"): {"200", "404"},
         ("/api/presets/{slug}/rollback", "post"): {"200", "401", "403", "404", "409", "422"},
         ("/api/meshes", "post"): {"200", "201", "400", "413", "422", "503"},
+        ("/api/meshes", "get"): {"200"},
         ("/api/meshes/{name}", "get"): {"200", "404"},
         ("/api/compare", "post"): {"200", "400", "413", "422", "503"},
         ("/api/health", "get"): {"200"},

@@ -77,6 +77,17 @@ def test_shipped_mesh_as_json(mesh_client: TestClient, name: str) -> None:
     assert all(isinstance(i, int) for i in body["indices"][0])
 
 
+def test_the_shipped_meshes_are_listed_and_uploads_are_not(mesh_client: TestClient) -> None:
+    assert upload(mesh_client, TETRA_OBJ + b"# listed?\n", "listed.obj").status_code == 201
+    body = mesh_client.get("/api/meshes").json()
+    assert body["count"] == len(body["data"])
+    listed = {m["name"]: m for m in body["data"]}
+    assert set(listed) == set(DEFAULT_LIBRARY.shipped_names()) >= {"teapot", "gem"}
+    teapot = DEFAULT_LIBRARY.resolve("teapot")
+    assert listed["teapot"] == {"name": "teapot", "vertex_count": teapot.vertex_count,
+                                "triangle_count": teapot.triangle_count}
+
+
 @pytest.mark.parametrize("name", ["dragon", "..%2F..%2Fetc%2Fpasswd", "teapot.obj", "a" * 64, "%00"])
 def test_unknown_mesh_is_404(mesh_client: TestClient, name: str) -> None:
     assert_error(mesh_client.get(f"/api/meshes/{name}"), 404)

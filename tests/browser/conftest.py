@@ -134,6 +134,16 @@ class LabPage:
         return dict(self.page.evaluate("() => ({...window.lightlab.stats})"))
 
 
+def pick_preset(lab: LabPage, slug: str) -> None:
+    """Open a preset as a student does: the Scenes menu, then the preset's entry."""
+    lab.page.locator("#scenes").click()
+    entry = lab.page.locator(f'#scenes-dialog button[data-slug="{slug}"]')
+    entry.wait_for(timeout=30_000)
+    entry.click()
+    lab.page.wait_for_function("(slug) => new URLSearchParams(location.search).get('preset') === slug", arg=slug,
+                               timeout=30_000)
+
+
 @pytest.fixture(scope="session")
 def lab(chromium: Any, server_url: str) -> LabPage:
     page = chromium.pages[0] if chromium.pages else chromium.new_page()

@@ -98,8 +98,11 @@ def test_a_preset_link_opens_the_services_preset(lab: LabPage) -> None:
     scene = httpx.get(f"{lab.url}/api/presets/{slug}").json()["scene"]
     lab.open(f"/?preset={slug}")
     assert lab.page.evaluate("() => window.lightlab.getScene()") == parse_scene(scene).model_dump(mode="json")
-    menu = lab.page.locator("#presets option")
-    assert menu.count() == len(presets) + 1
+    lab.page.locator("#scenes").click()
+    menu = lab.page.locator("#scenes-dialog button[data-slug]")
+    menu.first.wait_for()
+    assert menu.count() == len(presets)
+    lab.page.keyboard.press("Escape")
 
 
 def test_assets_come_from_the_mesh_endpoint(lab: LabPage) -> None:

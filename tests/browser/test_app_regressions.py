@@ -8,7 +8,8 @@ from typing import Any
 
 import httpx
 
-from .conftest import LabPage
+from .conftest import LabPage, pick_preset
+from .controls import scene, select_light, select_object, type_number, wait_for
 
 SCENE: dict[str, Any] = {
     "format": "lightlab-scene/1",
@@ -22,67 +23,57 @@ SCENE: dict[str, Any] = {
 }
 
 
-def scene(lab: LabPage) -> dict[str, Any]:
-    return dict(lab.page.evaluate("() => window.lightlab.getScene()"))
-
-
-def set_number(lab: LabPage, path: str, value: float) -> None:
-    """Type into the number box of `path` (not its slider), as a student does."""
-    lab.page.locator(f'input[type=number][data-path="{path}"]').fill(str(value))
-
-
-def open_panel(lab: LabPage, key: str) -> None:
-    lab.page.evaluate("(k) => { document.querySelector(`details[data-key=\"${k}\"]`).open = true; }", key)
-
-
-def wait_for(lab: LabPage, predicate: str) -> None:
-    """Wait until `predicate` (JS, of the scene `s`) holds of the current scene."""
-    lab.page.wait_for_function(f"() => {{ const s = window.lightlab.getScene(); return {predicate}; }}", timeout=10_000)
-
-
 def test_adding_and_removing_in_the_panels_keeps_the_edits_made_since_they_were_built(lab: LabPage) -> None:
     lab.open()
     lab.load(SCENE)
-    set_number(lab, "lights.0.constant_attenuation", 2.5)
-    lab.page.get_by_role("button", name="+ GL_LIGHT2").click()
+    type_number(lab, "lights.0.constant_attenuation", 2.5)
+    lab.page.locator('[data-role="add-light"]').click()
     wait_for(lab, "s.lights.length === 3")
     assert scene(lab)["lights"][0]["constant_attenuation"] == 2.5
 
-    open_panel(lab, "light1")
-    set_number(lab, "lights.1.linear_attenuation", 0.5)
-    lab.page.get_by_role("button", name="− GL_LIGHT2").click()
+    select_light(lab, 1)
+    lab.page.locator('input[type=radio][data-path="lights.1.kind"][value="point"]').check(force=True)
+    wait_for(lab, "s.lights[1].position[3] === 1")
+    type_number(lab, "lights.1.linear_attenuation", 0.5)
+    select_light(lab, 2)
+    lab.page.locator('[data-role="remove-light"]').click()
     wait_for(lab, "s.lights.length === 2")
     assert scene(lab)["lights"][1]["linear_attenuation"] == 0.5
 
-    set_number(lab, "objects.0.transform.0.rotate.0", 75)
-    lab.page.locator('details[data-key="object0"] fieldset.transform').get_by_role("button", name="+ scale").click()
+    select_object(lab, 0)
+    type_number(lab, "objects.0.transform.0.rotate.0", 75)
+    lab.page.get_by_role("button", name="add glScalef to objects[0]'s transform", exact=False).click()
     wait_for(lab, "s.objects[0].transform.length === 2")
     assert scene(lab)["objects"][0]["transform"] == [{"rotate": [75, 0, 1, 0]}, {"scale": [1, 1, 1]}]
 
-    set_number(lab, "objects.0.material.shininess", 77)
-    lab.page.get_by_role("button", name="+ object").click()
+    select_object(lab, 0, "front")
+    type_number(lab, "objects.0.material.shininess", 77)
+    lab.page.locator('[data-role="add-sphere"]').click()
     wait_for(lab, "s.objects.length === 3")
     assert scene(lab)["objects"][0]["material"]["shininess"] == 77
 
-    set_number(lab, "objects.0.color.0", 0.25)
-    open_panel(lab, "object1")
-    lab.page.locator('details[data-key="object1"]').get_by_role("button", name="remove object").click()
+    select_object(lab, 0)
+    type_number(lab, "objects.0.color.0", 0.25)
+    lab.page.get_by_role("button", name="remove objects[1]").click()
     wait_for(lab, "s.objects.length === 2")
     assert scene(lab)["objects"][0]["color"][0] == 0.25
 
-    set_number(lab, "objects.0.material.diffuse.1", 0.125)
-    lab.page.locator('input[data-path="objects.0.material.back"]').check()
+    select_object(lab, 0, "front")
+    type_number(lab, "objects.0.material.diffuse.1", 0.125)
+    select_object(lab, 0, "back")
+    lab.page.locator('input[type=checkbox][data-path="objects.0.material.back"]').check()
     wait_for(lab, "s.objects[0].material.back !== null")
-    lab.page.locator('input[data-path="objects.0.material.back.diffuse.override"]').check()
+    lab.page.locator('input[data-role="override"][data-path="objects.0.material.back.diffuse"]').check()
     wait_for(lab, "s.objects[0].material.back.diffuse !== null")
     assert scene(lab)["objects"][0]["material"]["back"]["diffuse"][1] == 0.125
 
-    set_number(lab, "lights.0.quadratic_attenuation", 0.75)
+    select_light(lab, 0)
+    type_number(lab, "lights.0.quadratic_attenuation", 0.75)
     lab.page.locator('select[data-path="lights.0.frame"]').select_option("model")
     wait_for(lab, "s.lights[0].frame === 'model'")
     assert scene(lab)["lights"][0]["quadratic_attenuation"] == 0.75
 
-    set_number(lab, "camera.eye.0", 1.5)
+    type_number(lab, "camera.eye.0", 1.5)
     lab.page.locator('select[data-path="camera.projection"]').select_option("ortho")
     wait_for(lab, "s.camera.projection === 'ortho'")
     assert scene(lab)["camera"]["eye"][0] == 1.5
@@ -104,22 +95,25 @@ def test_a_bad_links_error_goes_once_a_preset_opens(lab: LabPage) -> None:
     presets = httpx.get(f"{lab.url}/api/presets").json()["data"]
     lab.open("/#scene=%%%not-base64")
     assert error_shown(lab) and "not base64url" in lab.page.locator("#error").inner_text()
-    lab.page.wait_for_function("() => !document.getElementById('presets').disabled", timeout=10_000)
     slug = presets[0]["slug"]
-    lab.page.locator("#presets").select_option(slug)
+    pick_preset(lab, slug)
     lab.page.wait_for_function("() => document.getElementById('error').hidden", timeout=10_000)
     assert scene(lab)["title"] == httpx.get(f"{lab.url}/api/presets/{slug}").json()["scene"].get("title", "")
 
 
-def test_a_controls_error_goes_once_its_value_is_good_but_a_scenes_error_stays(lab: LabPage) -> None:
+def test_a_controls_error_is_shown_under_it_and_goes_once_its_value_is_good(lab: LabPage) -> None:
     lab.open()
-    lab.load(SCENE)
-    set_number(lab, "lights.0.spot_exponent", 500)
-    assert error_shown(lab)
-    set_number(lab, "lights.0.spot_exponent", 5)
-    assert not error_shown(lab)
+    lab.load({**SCENE, "lights": [{"position": [1, 2, 3, 1], "spot_cutoff": 30}]})
+    message = lab.page.locator('.ctl[data-field="lights.0.spot_exponent"] .msg')
+    type_number(lab, "lights.0.spot_exponent", 500)
+    assert message.is_visible()
+    assert message.inner_text() == "lights[0].spot_exponent: must be in [0, 128] (got 500)"
+    assert scene(lab)["lights"][0]["spot_exponent"] == 0, "nothing changed"
+    type_number(lab, "lights.0.spot_exponent", 5)
+    assert message.is_hidden()
+    assert scene(lab)["lights"][0]["spot_exponent"] == 5
     lab.load_error({**SCENE, "lights": [{"spot_cutoff": 95}]})
-    set_number(lab, "lights.0.spot_exponent", 6)
+    type_number(lab, "lights.0.spot_exponent", 6)
     assert error_shown(lab), "a control's good value does not take away a scene's error"
 
 
@@ -132,10 +126,10 @@ def test_the_canvas_is_shown_at_its_drawing_buffers_size_after_a_control_changes
     lab.open()
     lab.load(SCENE)
     assert canvas_sizes(lab) == [96, 64, 96, 64]
-    set_number(lab, "viewport.width", 300)
+    type_number(lab, "viewport.width", 300)
     lab.page.wait_for_function("() => document.getElementById('gl-canvas').width === 300", timeout=10_000)
     assert canvas_sizes(lab) == [300, 64, 300, 64]
-    set_number(lab, "viewport.height", 120)
+    type_number(lab, "viewport.height", 120)
     lab.page.wait_for_function("() => document.getElementById('gl-canvas').height === 120", timeout=10_000)
     assert canvas_sizes(lab) == [300, 120, 300, 120]
 

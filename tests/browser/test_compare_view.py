@@ -17,7 +17,7 @@ import pytest
 
 from lightlab.compare import png_bytes
 
-from .conftest import LabPage
+from .conftest import LabPage, pick_preset
 
 SCENE: dict[str, Any] = {
     "format": "lightlab-scene/1",
@@ -195,14 +195,14 @@ def test_a_presets_lesson_text_is_shown_near_the_title(lab: LabPage, preset: dic
     lab.load({**SCENE, "description": "Look at the highlight."})
     assert lesson.inner_text() == "Look at the highlight."
     lab.load(SCENE)
-    assert lab.page.locator("#lesson").is_hidden()
+    assert lesson.is_hidden()
+    assert "no lesson text" in lab.page.locator("#lesson").inner_text()
 
 
 def test_picking_a_preset_from_the_menu_shows_its_lesson_text(lab: LabPage, preset: dict[str, Any]) -> None:
     lab.open()
-    assert lab.page.locator("#lesson").is_hidden()
-    lab.page.wait_for_function("() => !document.getElementById('presets').disabled", timeout=30_000)
-    lab.page.select_option("#presets", preset["slug"])
+    assert lab.page.locator("#scene-description").is_hidden()
+    pick_preset(lab, preset["slug"])
     lab.page.wait_for_function("(t) => document.getElementById('scene-description').textContent === t",
                                arg=preset["description"], timeout=30_000)
     assert lab.page.locator("#scene-description").is_visible()

@@ -134,6 +134,17 @@ class MeshInfo(BaseModel):
     triangle_count: int
 
 
+class ShippedMesh(BaseModel):
+    name: str = Field(description='use it in a scene as `{"asset": name}`')
+    vertex_count: int
+    triangle_count: int
+
+
+class ShippedMeshes(BaseModel):
+    data: list[ShippedMesh]
+    count: int
+
+
 class MeshData(MeshInfo):
     """The arrays every renderer draws, the browser's included: one row per vertex or triangle."""
 

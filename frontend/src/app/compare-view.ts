@@ -14,7 +14,7 @@ import {
   ZOOM_STEPS,
   type CompareResult, type ServerRenderer,
 } from './comparison';
-import { button, h } from './controls';
+import { button, h } from './dom';
 import { ServiceError } from './service';
 
 export interface CompareSource {

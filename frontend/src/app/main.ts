@@ -1,18 +1,33 @@
 /**
- * The student's page: the canvas, the controls, presets with their lesson text, links, readable
- * errors, the comparison with the service's render, and the automation interface (`window.lightlab`).
+ * The student's page: the image in the middle (orbit it, gizmos over it), the lesson on the left,
+ * the controls on the right (lights first), undo and redo, scenes in and out (presets, files,
+ * links, mesh uploads), the comparison with the service's render, and the automation interface
+ * (`window.lightlab`).
+ *
+ * Every change of the scene goes through `editor.set` (a control, an orbit) or `openScene` (a
+ * whole scene), so that each is validated, drawn, shown in every control and undoable.
  */
 import '../style.css';
 import { Renderer } from '../gl/renderer';
-import { decodeSceneText, parseScene, SceneError, type FilledScene } from '../scene';
+import { AssetLoader } from '../meshes/build';
+import { decodeSceneText, fillModel, parseScene, SceneError, type FilledScene } from '../scene';
 import { benchmark, type LightlabApi } from './automation';
+import { CallBar } from './call-bar';
 import { compareView } from './compare-view';
-import { getAt, h, setAt, type Context } from './controls';
+import type { Editor, ViewState } from './controls/form';
 import { DEFAULT_SCENE } from './default-scene';
+import { h, setAt, type Path } from './dom';
+import { glName } from './fields';
+import { fileKind, MeshLibrary, readSceneFile, saveSceneFile } from './files';
+import { History } from './history';
 import { Lab } from './lab';
+import { lessonView } from './lesson';
 import { decodeSceneLink, encodeSceneLink, sceneParam } from './links';
-import { buildPanels } from './panels';
-import { fetchPreset, listPresets, type Preset } from './presets';
+import { attachOrbit } from './orbit-input';
+import { Overlay, OverlayMeshes } from './overlay';
+import { Panels } from './panels';
+import { fetchPreset, type Preset } from './presets';
+import { sceneMenu } from './scene-menu';
 
 // eslint-disable-next-line @typescript-eslint/no-unnecessary-type-parameters -- the caller names the element type
 function byId<T extends HTMLElement = HTMLElement>(id: string): T {
@@ -22,41 +37,37 @@ function byId<T extends HTMLElement = HTMLElement>(id: string): T {
 }
 
 const canvas = byId<HTMLCanvasElement>('gl-canvas');
+const overlayCanvas = byId<HTMLCanvasElement>('overlay');
+const viewBox = byId('view');
 const errorBox = byId<HTMLDivElement>('error');
-const panels = byId<HTMLDivElement>('panels');
 const statsLine = byId<HTMLParagraphElement>('stats');
 const jsonBox = byId<HTMLTextAreaElement>('scene-json');
-const presetMenu = byId<HTMLSelectElement>('presets');
 const titleLine = byId('scene-title');
-const lessonBox = byId('lesson');
-const descriptionLine = byId('scene-description');
+const undoButton = byId<HTMLButtonElement>('undo');
+const redoButton = byId<HTMLButtonElement>('redo');
+const notice = byId('notice');
+
+// ---------------------------------------------------------------- errors
 
 /**
- * Whose error is on show: `control`, a value a control was given (gone once a control's value is
- * good again, or a scene opens); `scene`, a scene that could not be opened or drawn (gone once one
- * opens); `context`, the WebGL context itself (stays: only a reload helps). The student can dismiss any.
+ * Whose error is on show: `scene`, a scene that could not be opened or drawn (gone once one
+ * opens); `context`, the WebGL context itself (stays: only a reload helps). A control's own error
+ * is shown under the control instead. The student can dismiss any.
  */
-type ErrorOwner = 'control' | 'scene' | 'context';
+type ErrorOwner = 'scene' | 'context';
 let errorOwner: ErrorOwner | null = null;
 
-/** Show an error where the student sees it; the app stays usable. */
 function showError(owner: ErrorOwner, context: string, err: unknown): void {
   const path = err instanceof SceneError ? err.path : '';
   const message = err instanceof SceneError ? err.detail : err instanceof Error ? err.message : String(err);
-  errorBox.replaceChildren(
-    h('strong', {}, context),
-    h('p', {}, ...(path ? [h('code', { class: 'path' }, path), ': '] : []), message),
-    (() => {
-      const close = h('button', { type: 'button', class: 'dismiss', 'aria-label': 'dismiss' }, '✕');
-      close.addEventListener('click', () => { clearError(); });
-      return close;
-    })(),
-  );
+  const close = h('button', { type: 'button', class: 'dismiss', 'aria-label': 'dismiss this message' }, '✕');
+  close.addEventListener('click', () => { clearError(); });
+  errorBox.replaceChildren(h('strong', {}, context),
+    h('p', {}, ...(path ? [h('code', { class: 'path' }, path), ': '] : []), message), close);
   errorBox.hidden = false;
   errorOwner = owner;
 }
 
-/** Take the error away: any (left out), or only one that belongs to one of `owners`. */
 function clearError(...owners: ErrorOwner[]): void {
   if (errorOwner === null || (owners.length > 0 && !owners.includes(errorOwner))) return;
   errorBox.hidden = true;
@@ -64,14 +75,25 @@ function clearError(...owners: ErrorOwner[]): void {
   errorOwner = null;
 }
 
+/** A short word of what just happened (saved, copied), gone after a while. */
+function tell(text: string): void {
+  notice.textContent = text;
+  notice.hidden = false;
+  window.clearTimeout(Number(notice.dataset.timer ?? 0));
+  notice.dataset.timer = String(window.setTimeout(() => { notice.hidden = true; }, 4000));
+}
+
 function fatal(message: string): never {
   showError('context', 'The lab cannot start', new Error(message));
   throw new Error(message);
 }
 
+// ---------------------------------------------------------------- the lab and its state
+
+const assets = new AssetLoader();
 let renderer: Renderer;
 try {
-  renderer = new Renderer(canvas);
+  renderer = new Renderer(canvas, assets);
   renderer.warmUp();
 } catch (err) {
   fatal(err instanceof Error ? err.message : String(err));
@@ -85,57 +107,93 @@ canvas.addEventListener('webglcontextlost', (event) => {
 
 const lab = new Lab(renderer, parseScene(DEFAULT_SCENE));
 lab.onFailure((err) => { showError('scene', 'This scene cannot be drawn', err); });
+const undoHistory = new History<FilledScene>();
+/** the scene as it was last opened: what "Reset scene" and the Home key go back to */
+let opened: FilledScene = lab.scene;
+const view: ViewState = { light: 0, object: 0, side: 'front' };
+const overlayOptions = { gizmos: true, normals: false, wireframe: false };
+const meshLibrary = new MeshLibrary();
+void meshLibrary.refresh();
 
-const ctx: Context = {
-  get: (path) => getAt(lab.scene, path),
-  change: (path, value) => {
-    const err = lab.apply(setAt(lab.scene, path, value));
-    if (err === null) clearError('control');
-    else showError('control', 'This value is not allowed; the last valid scene stays on screen', err);
-    return err;
+/** Keep the selection on something that exists. */
+function clampView(scene: FilledScene): void {
+  view.light = Math.max(0, Math.min(view.light, scene.lights.length - 1));
+  view.object = Math.max(0, Math.min(view.object, scene.objects.length - 1));
+}
+
+const editor: Editor = {
+  scene: () => lab.scene,
+  set(path: Path, value: unknown, gesture: string | null) {
+    const before = lab.scene;
+    const err = lab.apply(setAt(before, path, value));
+    if (err !== null) return err;
+    undoHistory.record(before, path.length > 0 ? glName(path) : 'scene', gesture);
+    showHistory();
+    return null;
   },
-  restructure: (path, value) => {
-    openScene(setAt(lab.scene, path, value), 'This change is not allowed').catch(() => undefined);
+  end(gesture) { undoHistory.end(gesture); },
+  point(path) { callBar.point(path); },
+  view,
+  select(patch) {
+    Object.assign(view, patch);
+    clampView(lab.scene);
+    panels.show(lab.scene);
+    scheduleOverlay();
   },
 };
 
+const panels = new Panels(byId('panels'), editor, meshLibrary);
+const callBar = new CallBar(byId('call'), () => lab.scene);
+const lesson = lessonView(byId('lesson'));
+const overlay = new Overlay(overlayCanvas, new OverlayMeshes(assets, () => { scheduleOverlay(); }));
+
 /**
  * The preset the current scene came from, for its lesson text: kept while the student changes the
- * scene (controls, the JSON editor), dropped when a link or the automation interface loads another.
+ * scene, dropped when a link, a file or the automation interface opens another.
  */
 let currentPreset: Preset | null = null;
 
-/** The lesson text: the scene's own description, else that of the preset it came from. */
-function showLesson(): void {
-  const text = lab.scene.description || currentPreset?.description || '';
-  descriptionLine.textContent = text;
-  lessonBox.hidden = text === '';
+function showHistory(): void {
+  const back = undoHistory.nextUndo();
+  const forward = undoHistory.nextRedo();
+  undoButton.disabled = back === null;
+  redoButton.disabled = forward === null;
+  undoButton.title = back === null ? 'Nothing to undo' : `Undo: ${back} (Ctrl+Z)`;
+  redoButton.title = forward === null ? 'Nothing to redo' : `Redo: ${forward} (Ctrl+Shift+Z)`;
 }
 
+/** Everything that shows the scene, after any change of it. */
 function showScene(scene: FilledScene): void {
-  buildPanels(panels, ctx, scene);
-  jsonBox.value = JSON.stringify(scene, null, 2);
+  clampView(scene);
+  panels.show(scene);
+  callBar.refresh();
+  if (document.activeElement !== jsonBox) jsonBox.value = JSON.stringify(scene, null, 2);
   titleLine.textContent = scene.title || 'Untitled scene';
   document.title = `${scene.title ? `${scene.title} · ` : ''}Lighting Lab`;
-  showLesson();
+  lesson.show(scene.title, scene.description || currentPreset?.description || '');
+  layoutCanvas();
+  scheduleOverlay();
 }
-lab.onSceneLoaded(showScene);
+lab.onSceneChanged(showScene);
+lab.onSceneLoaded(() => { Object.assign(view, { light: 0, object: 0, side: 'front' }); });
 
 /**
- * The one way a whole scene is opened (links, presets, the JSON editor, a change of structure, the
- * automation interface): load it, and on success take away the error of a control or of an earlier
- * scene; when it is bad, show its error under `context`, keep the current scene and reject.
- * `preset`: the preset it comes from (null: none); left out, the current one stays (the same scene,
- * changed). `data`: decoded JSON. `keepError`: leave the error on show as it is (the default scene
- * drawn behind a bad link's error).
+ * The one way a whole scene is opened (links, presets, files, the JSON editor, the automation
+ * interface): load it, make it one undo step and the scene "Reset scene" goes back to, and take
+ * away an earlier scene's error; when it is bad, show its error under `context`, keep the current
+ * scene and reject. `preset`: the preset it comes from (null: none; left out: the current one
+ * stays). `first`: the page's first scene (nothing to undo to; an error on show stays).
  */
-async function openScene(data: unknown, context: string, preset?: Preset | null,
-  keepError = false): Promise<FilledScene> {
+async function openScene(data: unknown, context: string, preset?: Preset | null, first = false): Promise<FilledScene> {
+  const before = lab.scene;
   try {
     const scene = await lab.load(data);
     if (preset !== undefined) currentPreset = preset;
-    showLesson();
-    if (!keepError) clearError('control', 'scene');
+    if (!first) undoHistory.record(before, 'open a scene', null);
+    opened = scene;
+    showHistory();
+    showScene(scene);
+    if (!first) clearError('scene');
     return scene;
   } catch (err) {
     showError('scene', context, err);
@@ -143,7 +201,87 @@ async function openScene(data: unknown, context: string, preset?: Preset | null,
   }
 }
 
-// ---------------------------------------------------------------- links and presets
+function restore(scene: FilledScene): void {
+  const err = lab.apply(scene);
+  if (err !== null) showError('scene', 'This step cannot be restored', err);
+  showHistory();
+}
+
+function undo(): void {
+  const step = undoHistory.undo(lab.scene);
+  if (step !== null) { restore(step.scene); tell(`Undone: ${step.label}`); }
+}
+
+function redo(): void {
+  const step = undoHistory.redo(lab.scene);
+  if (step !== null) { restore(step.scene); tell(`Redone: ${step.label}`); }
+}
+
+undoButton.addEventListener('click', undo);
+redoButton.addEventListener('click', redo);
+window.addEventListener('keydown', (event) => {
+  if (!(event.ctrlKey || event.metaKey) || event.altKey) return;
+  const key = event.key.toLowerCase();
+  if (key !== 'z' && key !== 'y') return;
+  if (event.target instanceof HTMLElement && event.target.dataset.nativeUndo !== undefined) return;
+  event.preventDefault();
+  if (key === 'y' || event.shiftKey) redo();
+  else undo();
+}, { capture: true });
+
+byId<HTMLButtonElement>('reset-scene').addEventListener('click', () => {
+  const before = lab.scene;
+  if (lab.apply(opened) === null) {
+    undoHistory.record(before, 'reset the scene', null);
+    showHistory();
+    tell('The scene is as it was opened (undo brings your changes back).');
+  }
+});
+
+// ---------------------------------------------------------------- the image: size, overlay, orbit
+
+/** Show the drawing buffer at its own size when it fits, else scaled down to fit (never stretched up). */
+function layoutCanvas(): void {
+  const { width, height } = lab.scene.viewport;
+  const frame = viewBox.parentElement ?? viewBox;
+  const narrow = window.matchMedia('(max-width: 900px)').matches;
+  const maxWidth = Math.max(64, frame.clientWidth);
+  const maxHeight = narrow ? window.innerHeight * 0.5 : Math.max(120, window.innerHeight - viewBox.getBoundingClientRect().top - 150);
+  const zoom = Math.min(1, maxWidth / width, maxHeight / height);
+  const css = zoom < 1 ? { w: `${Math.floor(width * zoom)}px`, h: `${Math.floor(height * zoom)}px` } : { w: '', h: '' };
+  if (canvas.style.width !== css.w) canvas.style.width = css.w;
+  if (canvas.style.height !== css.h) canvas.style.height = css.h;
+  viewBox.dataset.zoom = zoom.toFixed(3);
+}
+window.addEventListener('resize', () => { layoutCanvas(); scheduleOverlay(); });
+
+let overlayFrame = 0;
+function scheduleOverlay(): void {
+  if (overlayFrame !== 0) return;
+  overlayFrame = requestAnimationFrame(() => {
+    overlayFrame = 0;
+    const rect = canvas.getBoundingClientRect();
+    overlay.draw(lab.scene, { ...overlayOptions, selected: view.light }, rect.width, rect.height);
+    byId('overlay-note').textContent = overlay.truncated.length > 0 ? `Shown: ${overlay.truncated.join('; ')}.` : '';
+  });
+}
+
+for (const option of ['gizmos', 'normals', 'wireframe'] as const) {
+  const box = byId<HTMLInputElement>(`show-${option}`);
+  box.checked = overlayOptions[option];
+  box.addEventListener('change', () => { overlayOptions[option] = box.checked; scheduleOverlay(); });
+}
+
+attachOrbit(viewBox, {
+  camera: () => lab.scene.camera,
+  scale: () => ({ imageHeight: lab.scene.viewport.height, cssHeight: canvas.getBoundingClientRect().height }),
+  set: (camera, gesture) => { editor.set(['camera'], camera, gesture); },
+  end: (gesture) => { undoHistory.end(gesture); },
+  home: () => { editor.set(['camera'], opened.camera, null); },
+});
+byId<HTMLButtonElement>('reset-view').addEventListener('click', () => { editor.set(['camera'], opened.camera, null); });
+
+// ---------------------------------------------------------------- links, presets, files
 
 async function sceneFromLocation(): Promise<{ data: unknown; preset: Preset | null } | null> {
   const encoded = sceneParam(window.location.hash);
@@ -157,7 +295,7 @@ async function sceneFromLocation(): Promise<{ data: unknown; preset: Preset | nu
 }
 
 /** Open the scene the address names; false when it names none or it cannot be opened. */
-async function openLocation(): Promise<boolean> {
+async function openLocation(first = false): Promise<boolean> {
   const context = 'The scene in this link cannot be opened';
   let linked: Awaited<ReturnType<typeof sceneFromLocation>>;
   try {
@@ -167,56 +305,96 @@ async function openLocation(): Promise<boolean> {
     return false;
   }
   if (linked === null) return false;
-  return openScene(linked.data, context, linked.preset).then(() => true, () => false);
+  return openScene(linked.data, context, linked.preset, first).then(() => true, () => false);
 }
-
 window.addEventListener('hashchange', () => void openLocation());
 
-async function fillPresets(): Promise<void> {
+async function openPreset(slug: string): Promise<void> {
+  const context = `Preset '${slug}' cannot be opened`;
+  let preset: Preset;
   try {
-    const presets = await listPresets();
-    presetMenu.replaceChildren(h('option', { value: '' }, `Presets (${presets.length})…`),
-      ...presets.map((p) => h('option', { value: p.slug }, p.title)));
-    presetMenu.disabled = presets.length === 0;
-    const current = new URLSearchParams(window.location.search).get('preset');
-    if (current !== null) presetMenu.value = current;
+    preset = await fetchPreset(slug);
   } catch (err) {
-    presetMenu.replaceChildren(h('option', { value: '' }, 'Presets unavailable'));
-    presetMenu.disabled = true;
-    presetMenu.title = err instanceof Error ? err.message : String(err);
+    showError('scene', context, err);
+    return;
+  }
+  if (!(await openScene(preset.scene, context, preset).then(() => true, () => false))) return;
+  const url = new URL(window.location.href);
+  url.hash = '';
+  url.searchParams.set('preset', slug);
+  window.history.replaceState(null, '', url);
+}
+
+const fileInput = byId<HTMLInputElement>('scene-file');
+const menu = sceneMenu(byId<HTMLDialogElement>('scenes-dialog'), (slug) => { void openPreset(slug); },
+  () => { fileInput.click(); });
+byId<HTMLButtonElement>('scenes').addEventListener('click', () => { menu.show(); });
+
+async function openFile(file: File): Promise<void> {
+  const context = `${file.name} cannot be opened`;
+  let data: unknown;
+  try {
+    data = await readSceneFile(file);
+  } catch (err) {
+    showError('scene', context, err);
+    return;
+  }
+  if (await openScene(data, context, null).then(() => true, () => false)) tell(`Opened ${file.name}.`);
+}
+
+async function addMeshFile(file: File): Promise<void> {
+  tell(`Uploading ${file.name}…`);
+  try {
+    const info = await meshLibrary.upload(file);
+    const objects = lab.scene.objects;
+    const err = editor.set(['objects'], [...objects, fillModel('SceneObject', { name: file.name, mesh: { asset: info.id } })], null);
+    if (err !== null) throw err;
+    editor.select({ object: objects.length });
+    tell(`${file.name}: ${info.triangle_count.toLocaleString('en')} triangles, added as objects[${objects.length}].`);
+  } catch (err) {
+    showError('scene', `${file.name} cannot be used as a mesh`, err);
   }
 }
 
-presetMenu.addEventListener('change', () => {
-  const slug = presetMenu.value;
-  if (slug === '') return;
-  void (async () => {
-    const context = `Preset '${slug}' cannot be opened`;
-    let preset: Preset;
-    try {
-      preset = await fetchPreset(slug);
-    } catch (err) {
-      showError('scene', context, err);
-      return;
-    }
-    if (!(await openScene(preset.scene, context, preset).then(() => true, () => false))) return;
-    const url = new URL(window.location.href);
-    url.hash = '';
-    url.searchParams.set('preset', slug);
-    history.replaceState(null, '', url);
-  })();
+fileInput.addEventListener('change', () => {
+  const file = fileInput.files?.[0];
+  fileInput.value = '';
+  if (file !== undefined) void openFile(file);
+});
+byId<HTMLButtonElement>('open-file').addEventListener('click', () => { fileInput.click(); });
+byId<HTMLButtonElement>('save-file').addEventListener('click', () => {
+  tell(`Saved as ${saveSceneFile(lab.scene)} (in your downloads).`);
+});
+
+const dropZone = byId('drop-zone');
+const carriesFiles = (event: DragEvent): boolean => event.dataTransfer?.types.includes('Files') === true;
+window.addEventListener('dragover', (event) => {
+  if (!carriesFiles(event)) return;
+  event.preventDefault();
+  dropZone.hidden = false;
+});
+window.addEventListener('dragleave', (event) => { if (event.relatedTarget === null) dropZone.hidden = true; });
+window.addEventListener('drop', (event) => {
+  if (!carriesFiles(event)) return;
+  event.preventDefault();
+  dropZone.hidden = true;
+  const file = event.dataTransfer?.files[0];
+  if (file === undefined) return;
+  const kind = fileKind(file.name);
+  if (kind === 'scene') void openFile(file);
+  else if (kind === 'mesh') void addMeshFile(file);
+  else showError('scene', `${file.name} cannot be opened`, new Error('drop a scene file (.json) or a mesh file (.obj, .stl, .ply, .off, .glb)'));
 });
 
 byId<HTMLButtonElement>('share').addEventListener('click', () => {
   const url = new URL(window.location.href);
   url.search = '';
   url.hash = `scene=${encodeSceneLink(lab.scene)}`;
-  history.replaceState(null, '', url);
+  window.history.replaceState(null, '', url);
   void navigator.clipboard.writeText(url.href).then(
-    () => { byId('share').textContent = 'Link copied'; },
-    () => { byId('share').textContent = 'Link in the address bar'; },
+    () => { tell('Link copied: it opens exactly this scene, this view included.'); },
+    () => { tell('The link is in the address bar: copy it from there.'); },
   );
-  setTimeout(() => { byId('share').textContent = 'Share link'; }, 2000);
 });
 
 byId<HTMLButtonElement>('apply-json').addEventListener('click', () => {
@@ -254,19 +432,18 @@ byId<HTMLButtonElement>('open-compare').addEventListener('click', () => {
 
 setInterval(() => {
   const s = renderer.stats;
-  statsLine.textContent = `${renderer.triangleCount(lab.scene).toLocaleString('en')} triangles · ${s.frames} frames · `
-    + `last frame ${s.lastFrameMs.toFixed(2)} ms CPU · ${s.shaderCompiles} shader compiles · `
+  statsLine.textContent = `${renderer.triangleCount(lab.scene).toLocaleString('en')} triangles · `
+    + `last frame ${s.lastFrameMs.toFixed(2)} ms CPU · ${s.frames} frames · ${s.shaderCompiles} shader compiles · `
     + `${s.bufferUploads} buffer uploads`;
-}, 250);
+}, 500);
 
 // ---------------------------------------------------------------- the automation interface
 
 const ready = (async () => {
   // the linked scene first: the default one is drawn only when there is none (or it is bad)
-  if (!(await openLocation())) {
+  if (!(await openLocation(true))) {
     await openScene(DEFAULT_SCENE, 'The default scene cannot be drawn', undefined, true).catch(() => undefined);
   }
-  void fillPresets();
 })();
 
 const api: LightlabApi = {

@@ -7,15 +7,20 @@ import { request } from './service';
 export interface PresetSummary {
   slug: string;
   title: string;
+  /** the lesson text (what to look at and what to try) */
+  description: string;
+  /** `lesson`: shipped with the lab; `instructor`: written by an instructor */
+  source: 'lesson' | 'instructor';
 }
 
 function asSummary(item: unknown): PresetSummary | null {
-  if (typeof item === 'string') return { slug: item, title: item };
+  if (typeof item === 'string') return { slug: item, title: item, description: '', source: 'lesson' };
   if (typeof item !== 'object' || item === null) return null;
   const o = item as Record<string, unknown>;
   if (typeof o.slug !== 'string') return null;
   const title = typeof o.title === 'string' && o.title ? o.title : typeof o.name === 'string' ? o.name : o.slug;
-  return { slug: o.slug, title };
+  return { slug: o.slug, title, description: typeof o.description === 'string' ? o.description : '',
+    source: o.source === 'instructor' ? 'instructor' : 'lesson' };
 }
 
 /** The presets the service offers (`{"data": [...]}`, or a plain array). */
@@ -29,9 +34,8 @@ export async function listPresets(base = 'api/'): Promise<PresetSummary[]> {
   return items.map(asSummary).filter((p): p is PresetSummary => p !== null);
 }
 
-/** One preset: its title, its lesson text (what to look at and what to try) and its scene (not validated yet). */
+/** One preset: its title, its lesson text and its scene (not validated yet). */
 export interface Preset extends PresetSummary {
-  description: string;
   scene: unknown;
 }
 
@@ -45,6 +49,7 @@ export async function fetchPreset(slug: string, base = 'api/'): Promise<Preset> 
     slug,
     title: typeof o.title === 'string' ? o.title : slug,
     description: typeof o.description === 'string' ? o.description : '',
+    source: o.source === 'instructor' ? 'instructor' : 'lesson',
     scene: o.scene,
   };
 }

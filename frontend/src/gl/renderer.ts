@@ -33,16 +33,12 @@ export const CONTEXT_ATTRIBUTES: WebGLContextAttributes = {
 };
 
 /**
- * Size the canvas's drawing buffer to the viewport, and its on-screen size to the same number of CSS
- * pixels (whatever the device pixel ratio), so that what is shown is the buffer, never stretched.
+ * Size the canvas's drawing buffer to the viewport. Its size on screen is the page's to choose
+ * (the buffer's own size in CSS pixels unless the page scales it down to fit).
  */
 export function fitCanvas(canvas: HTMLCanvasElement, width: number, height: number): void {
   if (canvas.width !== width) canvas.width = width;
   if (canvas.height !== height) canvas.height = height;
-  const cssWidth = `${width}px`;
-  const cssHeight = `${height}px`;
-  if (canvas.style.width !== cssWidth) canvas.style.width = cssWidth;
-  if (canvas.style.height !== cssHeight) canvas.style.height = cssHeight;
 }
 
 export class WebGLUnavailable extends Error {

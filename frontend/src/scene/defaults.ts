@@ -81,3 +81,101 @@ export function fillModel(name: string, obj: JsonObject): JsonObject {
   }
   return out;
 }
+
+/** A path into a scene: field names and list indices (`['lights', 0, 'diffuse', 2]`). */
+export type ScenePath = readonly (string | number)[];
+
+/**
+ * The object schema and model name `node` stands for at `value`, following $ref, oneOf and a
+ * nullable anyOf. A union with no value to decide by takes its first member that has `field`.
+ */
+function resolveModel(node: SchemaNode, value: unknown, field: string): { name: string; schema: SchemaNode } | null {
+  let n = node;
+  for (;;) {
+    if (n.$ref !== undefined) {
+      const name = refName(n.$ref);
+      return { name, schema: modelSchema(name) };
+    }
+    if (n.oneOf !== undefined) {
+      const name = typeof value === 'object' && value !== null ? member(value as JsonObject, n.oneOf)
+        : n.oneOf.map((alt) => refName(alt.$ref ?? '')).find((m) => modelSchema(m).properties?.[field] !== undefined);
+      return name === undefined ? null : { name, schema: modelSchema(name) };
+    }
+    const nonNull = n.anyOf?.filter((a) => a.type !== 'null');
+    if (nonNull?.length === 1) {
+      n = nonNull[0] as SchemaNode;
+      continue;
+    }
+    return null;
+  }
+}
+
+/** The innermost field of a model on a path: its model, name, schema, and where it is in the path. */
+export interface FieldAt {
+  model: string;
+  name: string;
+  node: SchemaNode;
+  at: number;
+}
+
+/**
+ * The innermost field on `path` in `scene` (a filled scene, whose values decide the union members
+ * on the path; where it has none, the member with the field is taken): `['lights', 1, 'diffuse', 0]`
+ * -> Light's `diffuse`, at 2. Null where the path leaves the format.
+ */
+export function fieldAt(scene: unknown, path: ScenePath): FieldAt | null {
+  let node: SchemaNode = modelSchema(ROOT_MODEL);
+  let model = ROOT_MODEL;
+  let value: unknown = scene;
+  let field: FieldAt | null = null;
+  for (let n = 0; n < path.length; n++) {
+    const seg = path[n] as string | number;
+    if (typeof seg === 'string') {
+      if (node.properties === undefined) {
+        const resolved = resolveModel(node, value, seg);
+        if (resolved === null) return null;
+        node = resolved.schema;
+        model = resolved.name;
+      }
+      const child = node.properties?.[seg];
+      if (child === undefined) return null;
+      field = { model, name: seg, node: child, at: n };
+      node = child;
+    } else {
+      const list = node.anyOf?.find((a) => a.type === 'array') ?? node;
+      const item = list.prefixItems?.[seg] ?? list.items;
+      if (item === undefined) return null;
+      node = item;
+    }
+    value = (value as Record<string | number, unknown> | null | undefined)?.[seg];
+  }
+  return field;
+}
+
+/**
+ * The format's default of the value at `path` in `scene`: the schema default of the innermost
+ * field on the path, indexed by what follows it (`['lights', 1, 'diffuse', 0]` -> 0, GL_LIGHT1
+ * being black). Undefined where the format gives none (a required field, an element of a list).
+ */
+export function defaultAt(scene: unknown, path: ScenePath): unknown {
+  const field = fieldAt(scene, path);
+  if (field === null) return undefined;
+  let d: unknown;
+  if (field.model === 'Light' && (field.name === 'diffuse' || field.name === 'specular')) {
+    d = [...(path[field.at - 1] === 0 ? WHITE : BLACK)];
+  } else if (Object.prototype.hasOwnProperty.call(field.node, 'default')) {
+    d = clone(field.node.default);
+  } else {
+    return undefined;
+  }
+  for (const seg of path.slice(field.at + 1)) d = (d as Record<string | number, unknown> | null | undefined)?.[seg];
+  return d;
+}
+
+/** GL_LIGHTi with every field at the format's default (white diffuse and specular for GL_LIGHT0 only). */
+export function defaultLight(i: number): JsonObject {
+  const light = fillModel('Light', {});
+  light.diffuse = [...(i === 0 ? WHITE : BLACK)];
+  light.specular = [...(i === 0 ? WHITE : BLACK)];
+  return light;
+}

@@ -14,7 +14,7 @@ from ..deps import StateDep
 from ..errors import ApiError, responses
 from ..meshstore import NAME_PATTERN
 from ..render_pool import MeshJob
-from ..schemas import MeshData, MeshInfo
+from ..schemas import MeshData, MeshInfo, ShippedMesh, ShippedMeshes
 from ._multipart import file_field, multipart_body, read_form, read_limited
 from ._pool import pool_errors
 
@@ -59,6 +59,21 @@ async def upload_mesh(request: Request, state: StateDep, response: Response) -> 
     response.status_code = 201 if created else 200
     response.headers["Location"] = f"/api/meshes/{ident}"
     return MeshInfo(id=ident, vertex_count=vertex_count, triangle_count=triangle_count)
+
+
+@router.get("", summary="The meshes shipped with the lab", response_model=ShippedMeshes)
+async def list_shipped_meshes(state: StateDep) -> ShippedMeshes:
+    """The shipped meshes by name, with their sizes. Uploads are not listed: an upload's id is for
+    whoever uploaded it to share."""
+    def rows() -> list[ShippedMesh]:
+        out = []
+        for name in state.meshes.shipped_names():
+            vertex_count, triangle_count = state.meshes.counts(name)
+            out.append(ShippedMesh(name=name, vertex_count=vertex_count, triangle_count=triangle_count))
+        return out
+
+    data = await run_in_threadpool(rows)
+    return ShippedMeshes(data=data, count=len(data))
 
 
 @router.get(

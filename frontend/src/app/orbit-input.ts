@@ -1,0 +1,131 @@
+/**
+ * Mouse, touch and keyboard on the image, turned into orbit.ts's camera moves:
+ * drag to turn around the point looked at, shift-drag (or the right button, or two fingers) to
+ * pan, wheel or pinch to zoom; with the image focused, the arrow keys turn, shift + arrows pan,
+ * + / - (or Page Up / Page Down) zoom and Home goes back to the scene's own view. Each drag, each
+ * burst of wheel turns and each key press is one undo step.
+ */
+import type { FilledCamera } from '../scene';
+import { dolly, orbit, pan } from './orbit';
+
+export interface OrbitTarget {
+  camera(): FilledCamera;
+  /** image height in pixels and its height on screen in CSS pixels */
+  scale(): { imageHeight: number; cssHeight: number };
+  /** set the camera, as part of `gesture` */
+  set(camera: FilledCamera, gesture: string): void;
+  end(gesture: string): void;
+  /** Home: the camera of the scene as it was opened */
+  home(): void;
+}
+
+const DEGREES_PER_PIXEL = 0.4;
+const KEY_DEGREES = 5;
+const KEY_PAN_PIXELS = 20;
+const WHEEL_IDLE_MS = 300;
+
+let gestures = 0;
+
+export function attachOrbit(el: HTMLElement, target: OrbitTarget): void {
+  const pointers = new Map<number, { x: number; y: number }>();
+  let gesture: string | null = null;
+  let mode: 'orbit' | 'pan' = 'orbit';
+  let pinch: { distance: number; mid: { x: number; y: number } } | null = null;
+
+  const begin = (): string => {
+    if (gesture === null) gesture = `orbit#${++gestures}`;
+    return gesture;
+  };
+  const finish = (): void => {
+    if (gesture !== null) target.end(gesture);
+    gesture = null;
+  };
+  /** CSS pixels to image pixels */
+  const toImage = (d: number): number => {
+    const { imageHeight, cssHeight } = target.scale();
+    return cssHeight > 0 ? (d * imageHeight) / cssHeight : d;
+  };
+  const twoFingers = (): { distance: number; mid: { x: number; y: number } } | null => {
+    const [a, b] = [...pointers.values()];
+    if (a === undefined || b === undefined) return null;
+    return { distance: Math.hypot(a.x - b.x, a.y - b.y), mid: { x: (a.x + b.x) / 2, y: (a.y + b.y) / 2 } };
+  };
+
+  el.addEventListener('contextmenu', (event) => { event.preventDefault(); });
+  el.addEventListener('pointerdown', (event) => {
+    if (event.pointerType === 'mouse' && event.button !== 0 && event.button !== 2) return;
+    el.setPointerCapture(event.pointerId);
+    pointers.set(event.pointerId, { x: event.clientX, y: event.clientY });
+    mode = event.shiftKey || event.button === 2 ? 'pan' : 'orbit';
+    pinch = pointers.size === 2 ? twoFingers() : null;
+    el.focus({ preventScroll: true });
+    event.preventDefault();
+  });
+  el.addEventListener('pointermove', (event) => {
+    const last = pointers.get(event.pointerId);
+    if (last === undefined) return;
+    const dx = event.clientX - last.x;
+    const dy = event.clientY - last.y;
+    pointers.set(event.pointerId, { x: event.clientX, y: event.clientY });
+    if (dx === 0 && dy === 0) return;
+    const token = begin();
+    if (pointers.size >= 2) {
+      const now = twoFingers();
+      if (now === null || pinch === null) return;
+      let camera = target.camera();
+      if (now.distance > 0 && pinch.distance > 0) camera = dolly(camera, pinch.distance / now.distance);
+      const { imageHeight } = target.scale();
+      camera = pan(camera, toImage(now.mid.x - pinch.mid.x), toImage(now.mid.y - pinch.mid.y), imageHeight);
+      pinch = now;
+      target.set(camera, token);
+      return;
+    }
+    const camera = target.camera();
+    if (mode === 'pan') target.set(pan(camera, toImage(dx), toImage(dy), target.scale().imageHeight), token);
+    else target.set(orbit(camera, -dx * DEGREES_PER_PIXEL, dy * DEGREES_PER_PIXEL), token);
+  });
+  const release = (event: PointerEvent): void => {
+    if (!pointers.delete(event.pointerId)) return;
+    pinch = pointers.size === 2 ? twoFingers() : null;
+    if (pointers.size === 0) finish();
+  };
+  el.addEventListener('pointerup', release);
+  el.addEventListener('pointercancel', release);
+
+  let wheelTimer = 0;
+  el.addEventListener('wheel', (event) => {
+    event.preventDefault();
+    const token = begin();
+    const lines = event.deltaMode === 1 ? 16 : event.deltaMode === 2 ? 400 : 1;
+    target.set(dolly(target.camera(), Math.exp(event.deltaY * lines * 0.0015)), token);
+    window.clearTimeout(wheelTimer);
+    wheelTimer = window.setTimeout(finish, WHEEL_IDLE_MS);
+  }, { passive: false });
+
+  el.addEventListener('keydown', (event) => {
+    if (event.ctrlKey || event.metaKey || event.altKey) return;
+    const camera = target.camera();
+    const { imageHeight } = target.scale();
+    const arrows: Record<string, [number, number]> = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, -1], ArrowDown: [0, 1] };
+    const arrow = arrows[event.key];
+    let next: FilledCamera | null = null;
+    if (arrow !== undefined) {
+      next = event.shiftKey
+        ? pan(camera, arrow[0] * KEY_PAN_PIXELS, arrow[1] * KEY_PAN_PIXELS, imageHeight)
+        : orbit(camera, -arrow[0] * KEY_DEGREES, arrow[1] * KEY_DEGREES);
+    } else if (event.key === '+' || event.key === '=' || event.key === 'PageUp') {
+      next = dolly(camera, 1 / 1.15);
+    } else if (event.key === '-' || event.key === '_' || event.key === 'PageDown') {
+      next = dolly(camera, 1.15);
+    } else if (event.key === 'Home') {
+      event.preventDefault();
+      target.home();
+      return;
+    }
+    if (next === null) return;
+    event.preventDefault();
+    const token = `key#${++gestures}`;
+    target.set(next, token);
+    target.end(token);
+  });
+}

@@ -1,0 +1,204 @@
+/**
+ * The lights, first on the page: a card per light (GL_LIGHT0…7) with its switch, a point /
+ * directional / spot switch (it sets GL_POSITION's w and GL_SPOT_CUTOFF), its three color swatches
+ * and its frame; the selected light's card opens on all of its glLight parameters.
+ */
+import { MAX_LIGHTS } from '../../gl/constants';
+import { defaultLight, type FilledLight, type FilledScene, type Vec3 } from '../../scene';
+import { inverseOrIdentity, lightFrameMatrix, transformDirection, transformPoint, viewMatrix } from '../../transforms';
+import { button, glCode, h, idOf } from '../dom';
+import { FRAMES } from '../fields';
+import { lightName } from '../gl-call';
+import { boolControl, selectControl } from '../controls/choice';
+import { rgbaControl, swatch } from '../controls/color';
+import { pointable, type Form } from '../controls/form';
+import { numberControl, vectorControl } from '../controls/number';
+import { transformEditor } from './transform';
+
+export type LightKind = 'point' | 'directional' | 'spot';
+const KIND_LABELS: Record<LightKind, { name: string; sets: string }> = {
+  point: { name: 'Point', sets: 'w = 1, GL_SPOT_CUTOFF 180' },
+  directional: { name: 'Directional', sets: 'w = 0' },
+  spot: { name: 'Spot', sets: 'w = 1, GL_SPOT_CUTOFF < 180' },
+};
+
+/** What kind of light `light` is: w = 0 is directional, whatever its cutoff; else a cutoff below 180 is a spot. */
+export function lightKind(light: FilledLight): LightKind {
+  if (light.position[3] === 0) return 'directional';
+  return light.spot_cutoff === 180 ? 'point' : 'spot';
+}
+
+const round4 = (x: number): number => Math.round(x * 1e4) / 1e4 || 0;
+
+/**
+ * `light` (GL_LIGHTi of `scene`) made a `kind`: directional sets w = 0 and no cone; point sets
+ * w = 1 (if it was 0) and no cone; spot sets w = 1 (if it was 0), a 30 degree cone if it had
+ * none, and, coming from another kind, aims GL_SPOT_DIRECTION at the point the camera looks at
+ * (a unit vector in the coordinates of the light's own frame, so that it lands there after the transform).
+ */
+export function withKind(light: FilledLight, kind: LightKind, scene: FilledScene): FilledLight {
+  const [x, y, z, w] = light.position;
+  if (kind === 'directional') return { ...light, position: [x, y, z, 0], spot_cutoff: 180 };
+  const position: FilledLight['position'] = [x, y, z, w === 0 ? 1 : w];
+  if (kind === 'point') return { ...light, position, spot_cutoff: 180 };
+  if (lightKind(light) === 'spot') return { ...light, position };
+  const view = viewMatrix(scene);
+  const M = lightFrameMatrix(light, view);
+  const p = transformPoint(M, position);
+  const c = transformPoint(view, [...scene.camera.center, 1]);
+  const toCenter: Vec3 = [c[0] - p[0] / p[3], c[1] - p[1] / p[3], c[2] - p[2] / p[3]];
+  const d = transformDirection(inverseOrIdentity(M), toCenter);
+  const length = Math.hypot(...d);
+  const direction = length > 0 ? d.map((c) => round4(c / length)) as Vec3 : light.spot_direction;
+  return { ...light, position, spot_cutoff: 30, spot_direction: direction };
+}
+
+function describeLight(light: FilledLight): string {
+  const [x, y, z, w] = light.position;
+  const xyz = (v: readonly number[]): string => `(${v.map((c) => round4(c)).join(', ')})`;
+  const frame = light.frame;
+  switch (lightKind(light)) {
+    case 'directional': return `from direction ${xyz([x, y, z])} · ${frame}`;
+    case 'point': return `at ${xyz([x / w, y / w, z / w])} · ${frame}`;
+    case 'spot': return `at ${xyz([x / w, y / w, z / w])}, ${round4(light.spot_cutoff)}° cone · ${frame}`;
+  }
+}
+
+/** The point / directional / spot switch of GL_LIGHTi. */
+function kindSwitch(form: Form, i: number): HTMLElement {
+  const editor = form.editor;
+  const path = ['lights', i];
+  const group = idOf(path, 'kind');
+  const inputs = (Object.keys(KIND_LABELS) as LightKind[]).map((kind) => h('input', {
+    type: 'radio', name: group, value: kind, id: `${group}-${kind}`, 'data-path': `lights.${i}.kind`,
+  }));
+  const el = h('span', { class: 'segments kind', role: 'radiogroup', 'aria-label': `${lightName(i)}: kind of light` },
+    ...inputs.map((input) => {
+      const k = input.value as LightKind;
+      return h('label', { for: input.id, title: `${KIND_LABELS[k].name}: ${KIND_LABELS[k].sets}` }, input,
+        h('span', {}, KIND_LABELS[k].name));
+    }));
+  inputs.forEach((input) => {
+    input.addEventListener('change', () => {
+      if (!input.checked) return;
+      const scene = editor.scene();
+      const light = scene.lights[i];
+      if (light !== undefined) editor.set(path, withKind(light, input.value as LightKind, scene), null);
+    });
+  });
+  form.bind((scene) => {
+    const light = scene.lights[i];
+    if (light === undefined) return;
+    const kind = lightKind(light);
+    for (const input of inputs) input.checked = input.value === kind;
+  });
+  pointable(editor, el, ['lights', i, 'position']);
+  return el;
+}
+
+/** The frame menu of a card: moving a light out of the model frame drops its transform. */
+function frameMenu(form: Form, i: number): HTMLElement {
+  const editor = form.editor;
+  return selectControl(form, ['lights', i, 'frame'], Object.keys(FRAMES), (picked) => {
+    const light = editor.scene().lights[i];
+    if (light === undefined) return;
+    editor.set(['lights', i], { ...light, frame: picked as FilledLight['frame'],
+      transform: picked === 'model' ? light.transform : [] }, null);
+  });
+}
+
+/** Shown only for some kinds (the cone for a spot, attenuation for a positional light). */
+function onlyFor(form: Form, i: number, kinds: readonly LightKind[], el: HTMLElement): HTMLElement {
+  form.bind((scene) => {
+    const light = scene.lights[i];
+    el.hidden = light === undefined || !kinds.includes(lightKind(light));
+  });
+  return el;
+}
+
+function lightBody(form: Form, scene: FilledScene, i: number): HTMLElement {
+  const light = scene.lights[i] as FilledLight;
+  const p = (field: string): (string | number)[] => ['lights', i, field];
+  const note = (kinds: readonly LightKind[], text: string): HTMLElement =>
+    onlyFor(form, i, kinds, h('p', { class: 'hint' }, text));
+  return h('div', { class: 'card-body', id: idOf(['lights', i], 'body') },
+    rgbaControl(form, p('ambient')),
+    rgbaControl(form, p('diffuse')),
+    rgbaControl(form, p('specular')),
+    vectorControl(form, p('position'), ['x', 'y', 'z', 'w']),
+    note(['directional'], 'w = 0: a directional light, shining from direction (x, y, z) everywhere alike; attenuation does not apply.'),
+    onlyFor(form, i, ['spot'], h('fieldset', { class: 'group spot' }, h('legend', {}, 'Spot cone'),
+      vectorControl(form, p('spot_direction'), ['x', 'y', 'z']),
+      numberControl(form, p('spot_cutoff')),
+      numberControl(form, p('spot_exponent')))),
+    note(['point', 'directional'], 'No cone: GL_SPOT_CUTOFF is 180. Switch to Spot to give it one.'),
+    onlyFor(form, i, ['point', 'spot'], h('fieldset', { class: 'group attenuation' },
+      h('legend', {}, 'Attenuation: 1 / (kc + kl·d + kq·d²)'),
+      numberControl(form, p('constant_attenuation')),
+      numberControl(form, p('linear_attenuation')),
+      numberControl(form, p('quadratic_attenuation')))),
+    light.frame === 'model'
+      ? transformEditor(form, p('transform'), `${lightName(i)}'s transform (glPushMatrix … glLightfv … glPopMatrix)`)
+      : null,
+    h('div', { class: 'add' },
+      button(`Reset ${lightName(i)}`, () => { form.editor.set(['lights', i], defaultLight(i), null); },
+        { 'data-role': 'reset-light', title: `Every glLight parameter of ${lightName(i)} back to OpenGL's defaults` }),
+      button(`Remove ${lightName(i)}`, () => {
+        const lights = form.editor.scene().lights.filter((_, n) => n !== i);
+        form.editor.set(['lights'], lights, null);
+        form.editor.select({ light: Math.max(0, Math.min(i, lights.length - 1)) });
+      }, { 'data-role': 'remove-light', title: i < scene.lights.length - 1 ? 'The lights after it move up one number' : '' })));
+}
+
+function lightCard(form: Form, scene: FilledScene, i: number): HTMLElement {
+  const editor = form.editor;
+  const selected = editor.view.light === i;
+  const summary = h('span', { class: 'summary' });
+  const choose = button(h('span', {}, glCode(lightName(i))), () => { editor.select({ light: i }); }, {
+    class: 'choose', 'aria-expanded': selected ? 'true' : 'false', 'aria-controls': idOf(['lights', i], 'body'),
+    'data-role': 'select-light', 'data-light': i,
+  });
+  const card = h('article', { class: `light-card${selected ? ' selected' : ''}`, 'data-light': i,
+    'aria-label': lightName(i) },
+  h('div', { class: 'card-head' },
+    boolControl(form, ['lights', i, 'enabled'], 'on'),
+    choose, summary),
+  h('div', { class: 'card-line' },
+    kindSwitch(form, i),
+    h('span', { class: 'swatches' },
+      swatch(form, ['lights', i, 'ambient'], `${lightName(i)} GL_AMBIENT`),
+      swatch(form, ['lights', i, 'diffuse'], `${lightName(i)} GL_DIFFUSE`),
+      swatch(form, ['lights', i, 'specular'], `${lightName(i)} GL_SPECULAR`)),
+    frameMenu(form, i)),
+  selected ? lightBody(form, scene, i) : null);
+  form.bind((s) => {
+    const light = s.lights[i];
+    if (light === undefined) return;
+    summary.textContent = describeLight(light);
+    card.classList.toggle('off', !light.enabled);
+  });
+  return card;
+}
+
+/** A new light for slot `n`: white and positional, so that adding one shows at once. */
+function newLight(n: number): FilledLight {
+  const base = defaultLight(n) as unknown as FilledLight;
+  if (n === 0) return base;
+  const around: [number, number, number, number][] = [[-2, 2, 2, 1], [2, -1, 2, 1], [0, 3, -2, 1], [-3, 0, 1, 1]];
+  return { ...base, position: around[(n - 1) % around.length] as FilledLight['position'],
+    diffuse: [0.6, 0.6, 0.6, 1], specular: [0.6, 0.6, 0.6, 1] };
+}
+
+export function lightsPanel(form: Form, scene: FilledScene): HTMLElement {
+  const editor = form.editor;
+  const n = scene.lights.length;
+  const add = button(n < MAX_LIGHTS ? `+ Add ${lightName(n)}` : 'All 8 lights are in use', () => {
+    editor.set(['lights'], [...editor.scene().lights, newLight(n)], null);
+    editor.select({ light: n });
+  }, { disabled: n >= MAX_LIGHTS, 'data-role': 'add-light' });
+  return h('section', { class: 'section lights', 'aria-labelledby': 'h-lights', 'data-section': 'lights' },
+    h('h2', { id: 'h-lights' }, 'Lights', h('span', { class: 'count' }, `${n} of ${MAX_LIGHTS}`)),
+    n === 0 ? h('p', { class: 'hint' }, 'No lights: with GL_LIGHTING on, only emission and the global ambient remain.') : null,
+    ...scene.lights.map((_, i) => lightCard(form, scene, i)),
+    h('div', { class: 'add' }, add));
+}

@@ -1,0 +1,114 @@
+/**
+ * The material of the selected object, with front and back tabs: the front tab is what
+ * `glMaterialfv(GL_FRONT_AND_BACK, …)` sets; the back tab gives GL_BACK values of its own, one
+ * field at a time (a field left alone keeps the front's value), seen on back faces only with
+ * GL_LIGHT_MODEL_TWO_SIDE.
+ */
+import { fillModel, type FilledMaterial, type FilledScene } from '../../scene';
+import { button, getAt, glCode, h, idOf, pathKey } from '../dom';
+import { rgbaControl } from '../controls/color';
+import { pointable, type Form } from '../controls/form';
+import { numberControl } from '../controls/number';
+
+const COLORS = ['ambient', 'diffuse', 'specular', 'emission'] as const;
+const BACK_FIELDS = [...COLORS, 'shininess'] as const;
+const GL = { ambient: 'GL_AMBIENT', diffuse: 'GL_DIFFUSE', specular: 'GL_SPECULAR', emission: 'GL_EMISSION',
+  shininess: 'GL_SHININESS' } as const;
+
+/** The name an object goes by in menus: its own, else its mesh. */
+export function objectTitle(scene: FilledScene, k: number): string {
+  const obj = scene.objects[k];
+  if (obj === undefined) return '';
+  const mesh = 'primitive' in obj.mesh ? obj.mesh.primitive : 'asset' in obj.mesh ? obj.mesh.asset.slice(0, 16) : 'inline mesh';
+  return obj.name !== '' ? obj.name : mesh;
+}
+
+function tabs(form: Form): HTMLElement {
+  const editor = form.editor;
+  const side = editor.view.side;
+  const tab = (which: 'front' | 'back', label: string, gl: string): HTMLButtonElement => {
+    const b = button(h('span', {}, `${label} `, glCode(gl)), () => { editor.select({ side: which }); }, {
+      role: 'tab', id: `material-tab-${which}`, 'aria-selected': side === which ? 'true' : 'false',
+      'aria-controls': 'material-panel', tabindex: side === which ? 0 : -1, 'data-side': which,
+    });
+    b.addEventListener('keydown', (event) => {
+      if (event.key === 'ArrowRight' || event.key === 'ArrowLeft') {
+        event.preventDefault();
+        editor.select({ side: which === 'front' ? 'back' : 'front' });
+      }
+    });
+    return b;
+  };
+  return h('div', { class: 'tabs', role: 'tablist', 'aria-label': 'material side' },
+    tab('front', 'Front', 'GL_FRONT_AND_BACK'), tab('back', 'Back', 'GL_BACK'));
+}
+
+function frontTab(form: Form, k: number): HTMLElement[] {
+  const path = ['objects', k, 'material'];
+  return [
+    ...COLORS.map((c) => rgbaControl(form, [...path, c])),
+    numberControl(form, [...path, 'shininess']),
+  ];
+}
+
+function backTab(form: Form, scene: FilledScene, k: number): HTMLElement[] {
+  const editor = form.editor;
+  const path = ['objects', k, 'material'];
+  const material = scene.objects[k]?.material as FilledMaterial;
+  const twoSide = h('p', { class: 'hint two-side-note' },
+    'Back faces show GL_BACK only with two-sided lighting: ',
+    button('turn GL_LIGHT_MODEL_TWO_SIDE on', () => { editor.set(['light_model', 'two_side'], true, null); }));
+  form.bind((s) => { twoSide.hidden = s.light_model.two_side; });
+  const own = h('input', { type: 'checkbox', 'data-path': pathKey([...path, 'back']), id: idOf([...path, 'back'], 'check') });
+  own.addEventListener('change', () => {
+    editor.set([...path, 'back'], own.checked ? fillModel('MaterialBack', {}) : null, null);
+  });
+  form.bind((s) => { own.checked = getAt(s, [...path, 'back']) !== null; });
+  const ownRow = h('div', { class: 'ctl bool', 'data-field': pathKey([...path, 'back']) }, own,
+    h('label', { class: 'name', for: own.id }, glCode('GL_BACK'),
+      h('span', { class: 'what' }, 'values of its own (off: back = front)')));
+  pointable(editor, ownRow, [...path, 'back']);
+  const out: HTMLElement[] = [twoSide, ownRow];
+  const back = material.back;
+  if (back === null) return out;
+  for (const field of BACK_FIELDS) {
+    const at = [...path, 'back', field];
+    const override = h('input', { type: 'checkbox', 'data-path': pathKey(at), 'data-role': 'override',
+      id: idOf(at, 'override') });
+    override.addEventListener('change', () => {
+      editor.set(at, override.checked ? getAt(editor.scene(), [...path, field]) : null, null);
+    });
+    form.bind((s) => { override.checked = getAt(s, at) !== null && getAt(s, at) !== undefined; });
+    const line = h('div', { class: 'ctl bool override', 'data-field': `${pathKey(at)}.override` }, override,
+      h('label', { class: 'name', for: override.id }, glCode(GL[field]),
+        h('span', { class: 'what' }, back[field] === null ? 'same as the front' : 'of its own')));
+    pointable(editor, line, at);
+    out.push(line);
+    if (back[field] !== null) out.push(field === 'shininess' ? numberControl(form, at) : rgbaControl(form, at));
+  }
+  return out;
+}
+
+export function materialPanel(form: Form, scene: FilledScene): HTMLElement {
+  const editor = form.editor;
+  const k = editor.view.object;
+  const heading = h('h2', { id: 'h-material' }, 'Material');
+  if (scene.objects.length === 0) {
+    return h('section', { class: 'section material', 'aria-labelledby': 'h-material', 'data-section': 'material' },
+      heading, h('p', { class: 'hint' }, 'No objects yet: add one under Objects.'));
+  }
+  const picker = h('select', { id: 'material-object', 'aria-label': 'the object whose material is shown',
+    'data-role': 'select-object' },
+  ...scene.objects.map((_, n) => h('option', { value: n, selected: n === k }, `objects[${n}]: ${objectTitle(scene, n)}`)));
+  picker.addEventListener('change', () => { editor.select({ object: Number(picker.value) }); });
+  const side = editor.view.side;
+  const panel = h('div', { role: 'tabpanel', id: 'material-panel', 'aria-labelledby': `material-tab-${side}`,
+    class: 'tab-panel' },
+  ...(side === 'front' ? frontTab(form, k) : backTab(form, scene, k)),
+  h('div', { class: 'add' }, button(`Reset the material of objects[${k}]`, () => {
+    editor.set(['objects', k, 'material'], fillModel('Material', {}), null);
+  }, { 'data-role': 'reset-material', title: 'Every glMaterial parameter back to OpenGL\'s defaults' })));
+  return h('section', { class: 'section material', 'aria-labelledby': 'h-material', 'data-section': 'material' },
+    h('div', { class: 'section-head' }, heading, picker),
+    tabs(form), panel);
+}

@@ -1,0 +1,53 @@
+/**
+ * The pipeline's state, grouped as a course meets it: hidden surfaces and faces (GL_DEPTH_TEST,
+ * glShadeModel, GL_CULL_FACE, glFrontFace), lighting and normals (GL_LIGHTING, GL_NORMALIZE,
+ * GL_RESCALE_NORMAL, the lab's per-pixel lighting), glLightModel, and glColorMaterial.
+ */
+import { fillModel, type FilledScene } from '../../scene';
+import { getAt, glCode, h, idOf, pathKey } from '../dom';
+import { boolControl, radioControl, selectControl } from '../controls/choice';
+import { rgbaControl } from '../controls/color';
+import { pointable, type Form } from '../controls/form';
+
+function group(title: string, ...children: (HTMLElement | null)[]): HTMLElement {
+  return h('fieldset', { class: 'group' }, h('legend', {}, title), ...children);
+}
+
+function colorMaterial(form: Form, scene: FilledScene): HTMLElement {
+  const editor = form.editor;
+  const on = h('input', { type: 'checkbox', 'data-path': 'color_material', id: idOf(['color_material'], 'check') });
+  on.addEventListener('change', () => {
+    editor.set(['color_material'], on.checked ? fillModel('ColorMaterial', {}) : null, null);
+  });
+  form.bind((s) => { on.checked = getAt(s, ['color_material']) !== null; });
+  const row = h('div', { class: 'ctl bool', 'data-field': pathKey(['color_material']) }, on,
+    h('label', { class: 'name', for: on.id }, glCode('GL_COLOR_MATERIAL'),
+      h('span', { class: 'what' }, 'glColor stands in for a material color')));
+  pointable(editor, row, ['color_material']);
+  return group('glColorMaterial', row,
+    ...(scene.color_material === null ? [] : [
+      selectControl(form, ['color_material', 'face'], ['front', 'back', 'front_and_back']),
+      selectControl(form, ['color_material', 'mode'], ['emission', 'ambient', 'diffuse', 'specular', 'ambient_and_diffuse']),
+    ]));
+}
+
+export function pipelinePanel(form: Form, scene: FilledScene): HTMLElement {
+  return h('section', { class: 'section pipeline', 'aria-labelledby': 'h-pipeline', 'data-section': 'pipeline' },
+    h('h2', { id: 'h-pipeline' }, 'Pipeline state'),
+    group('Hidden surfaces and faces',
+      boolControl(form, ['depth_test']),
+      radioControl(form, ['shade_model'], ['smooth', 'flat']),
+      selectControl(form, ['cull_face'], ['none', 'back', 'front', 'front_and_back']),
+      radioControl(form, ['front_face'], ['ccw', 'cw'])),
+    group('Lighting and normals',
+      boolControl(form, ['lighting']),
+      boolControl(form, ['normalize']),
+      boolControl(form, ['rescale_normal']),
+      boolControl(form, ['per_fragment_lighting'])),
+    group('glLightModel',
+      rgbaControl(form, ['light_model', 'ambient']),
+      boolControl(form, ['light_model', 'local_viewer']),
+      boolControl(form, ['light_model', 'two_side']),
+      selectControl(form, ['light_model', 'color_control'], ['single_color', 'separate_specular_color'])),
+    colorMaterial(form, scene));
+}

@@ -42,7 +42,9 @@ export function rangeText(node: SchemaNode): string {
 }
 
 export class CallBar {
-  private path: Path | null = null;
+  /** what the pointer is over, and what has the focus: the first is shown, else the second */
+  private hovered: Path | null = null;
+  private focused: Path | null = null;
   private readonly call = h('code', { class: 'call', id: 'gl-call' });
   private readonly meta = h('p', { class: 'meta' });
   private readonly help = h('p', { class: 'help' });
@@ -52,19 +54,20 @@ export class CallBar {
     this.show();
   }
 
-  /** The control of `path` is pointed at (null: none). */
-  point(path: Path | null): void {
-    this.path = path;
+  /** The pointer is over (or focus is in) the control of `path`; null: it left. */
+  point(path: Path | null, by: 'hover' | 'focus'): void {
+    if (by === 'hover') this.hovered = path;
+    else this.focused = path;
     this.show();
   }
 
   /** The scene changed: the call shows the new values. */
   refresh(): void {
-    if (this.path !== null) this.show();
+    if (this.hovered !== null || this.focused !== null) this.show();
   }
 
   private show(): void {
-    const path = this.path;
+    const path = this.hovered ?? this.focused;
     const info = path === null ? null : fieldInfo(path);
     if (path === null || info === null) {
       this.call.textContent = 'Point at a control to see the OpenGL call it makes.';

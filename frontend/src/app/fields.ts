@@ -180,7 +180,7 @@ const FIELDS: Record<string, FieldInfo> = {
     call: (s) => `glClearColor(${s.clear_color.map(cFloat).join(', ')});`,
   },
   'camera.projection': {
-    gl: 'projection', label: 'projection', options: { perspective: 'gluPerspective', ortho: 'glOrtho' },
+    gl: 'gluPerspective or glOrtho', label: 'projection', options: { perspective: 'gluPerspective', ortho: 'glOrtho' },
     help: 'Perspective (far things look smaller) or orthographic (parallel projection).',
     call: projectionCall,
   },

@@ -132,7 +132,7 @@ const editor: Editor = {
     return null;
   },
   end(gesture) { undoHistory.end(gesture); },
-  point(path) { callBar.point(path); },
+  point(path, by) { callBar.point(path, by); },
   view,
   select(patch) {
     Object.assign(view, patch);
@@ -240,20 +240,31 @@ byId<HTMLButtonElement>('reset-scene').addEventListener('click', () => {
 
 // ---------------------------------------------------------------- the image: size, overlay, orbit
 
-/** Show the drawing buffer at its own size when it fits, else scaled down to fit (never stretched up). */
+/**
+ * Show the drawing buffer at its own size when it fits beside the bars under it, else scaled down
+ * to fit (never stretched up): on a narrow screen, where it stays at the top while the controls
+ * scroll under it, it takes at most 42% of the height.
+ */
 function layoutCanvas(): void {
   const { width, height } = lab.scene.viewport;
   const frame = viewBox.parentElement ?? viewBox;
+  const stage = frame.parentElement ?? frame;
   const narrow = window.matchMedia('(max-width: 900px)').matches;
-  const maxWidth = Math.max(64, frame.clientWidth);
-  const maxHeight = narrow ? window.innerHeight * 0.5 : Math.max(120, window.innerHeight - viewBox.getBoundingClientRect().top - 150);
-  const zoom = Math.min(1, maxWidth / width, maxHeight / height);
+  let below = 0;
+  for (let el = frame.nextElementSibling; el !== null; el = el.nextElementSibling) {
+    if (el instanceof HTMLElement && !el.hidden) below += el.offsetHeight + 8;
+  }
+  const top = stage.getBoundingClientRect().top + 14;
+  const maxHeight = narrow ? window.innerHeight * 0.42 : Math.max(120, window.innerHeight - top - below - 14);
+  const zoom = Math.min(1, Math.max(64, frame.clientWidth) / width, maxHeight / height);
   const css = zoom < 1 ? { w: `${Math.floor(width * zoom)}px`, h: `${Math.floor(height * zoom)}px` } : { w: '', h: '' };
   if (canvas.style.width !== css.w) canvas.style.width = css.w;
   if (canvas.style.height !== css.h) canvas.style.height = css.h;
   viewBox.dataset.zoom = zoom.toFixed(3);
 }
 window.addEventListener('resize', () => { layoutCanvas(); scheduleOverlay(); });
+// on a narrow screen the controls come right after the lesson: the help is one tap away instead
+if (window.matchMedia('(max-width: 900px)').matches) byId<HTMLDetailsElement>('how').open = false;
 
 let overlayFrame = 0;
 function scheduleOverlay(): void {

@@ -24,8 +24,8 @@ export interface Editor {
   set(path: Path, value: unknown, gesture: string | null): SceneError | null;
   /** the gesture is over: the next change starts a new undo step */
   end(gesture: string): void;
-  /** the student points at (hovers or focuses) the control of `path`: show its call */
-  point(path: Path | null): void;
+  /** the student hovers over (or leaves: null) or focuses (or leaves) the control of `path`: show its call */
+  point(path: Path | null, by: 'hover' | 'focus'): void;
   readonly view: ViewState;
   /** change what is selected: the panels are rebuilt */
   select(patch: Partial<ViewState>): void;
@@ -116,10 +116,12 @@ export function row(form: Form, path: Path, kind: string, forId: string | null, 
   };
 }
 
-/** Hovering or focusing inside `el` shows the call of `path`. */
+/** Hovering over or focusing inside `el` shows the call of `path`, until the pointer or the focus leaves. */
 export function pointable(editor: Editor, el: HTMLElement, path: Path): void {
-  el.addEventListener('pointerenter', () => { editor.point(path); });
-  el.addEventListener('focusin', () => { editor.point(path); });
+  el.addEventListener('pointerenter', () => { editor.point(path, 'hover'); });
+  el.addEventListener('pointerleave', () => { editor.point(null, 'hover'); });
+  el.addEventListener('focusin', () => { editor.point(path, 'focus'); });
+  el.addEventListener('focusout', () => { editor.point(null, 'focus'); });
 }
 
 /** A reset of the value at `path` to the format's default; disabled while it is the default. */

@@ -105,10 +105,9 @@ export function numberControl(form: Form, path: Path): HTMLElement {
 export function vectorControl(form: Form, path: Path, names: readonly string[]): HTMLElement {
   const info = fieldInfo(path);
   const name = glName(path);
-  const legend = h('legend', {}, glCode(name), info !== null ? h('span', { class: 'what' }, info.label) : null);
   const reset = resetButton(form, path, name);
-  const group = h('fieldset', { class: 'vector', 'data-field': pathKey(path) }, legend,
-    ...(reset !== null ? [h('div', { class: 'vector-reset' }, reset)] : []));
+  const legend = h('legend', {}, glCode(name), info !== null ? h('span', { class: 'what' }, info.label) : null, reset);
+  const group = h('fieldset', { class: 'vector', 'data-field': pathKey(path) }, legend);
   pointable(form.editor, group, path);
   names.forEach((component, n) => {
     const at = [...path, n];

@@ -104,7 +104,7 @@ function frameMenu(form: Form, i: number): HTMLElement {
     if (light === undefined) return;
     editor.set(['lights', i], { ...light, frame: picked as FilledLight['frame'],
       transform: picked === 'model' ? light.transform : [] }, null);
-  });
+  }, { 'aria-label': `${lightName(i)}: the frame glLightfv(GL_POSITION) is called in` });
 }
 
 /** Shown only for some kinds (the cone for a spot, attenuation for a positional light). */
@@ -139,15 +139,22 @@ function lightBody(form: Form, scene: FilledScene, i: number): HTMLElement {
       numberControl(form, p('quadratic_attenuation')))),
     light.frame === 'model'
       ? transformEditor(form, p('transform'), `${lightName(i)}'s transform (glPushMatrix … glLightfv … glPopMatrix)`)
-      : null,
-    h('div', { class: 'add' },
-      button(`Reset ${lightName(i)}`, () => { form.editor.set(['lights', i], defaultLight(i), null); },
-        { 'data-role': 'reset-light', title: `Every glLight parameter of ${lightName(i)} back to OpenGL's defaults` }),
-      button(`Remove ${lightName(i)}`, () => {
-        const lights = form.editor.scene().lights.filter((_, n) => n !== i);
-        form.editor.set(['lights'], lights, null);
-        form.editor.select({ light: Math.max(0, Math.min(i, lights.length - 1)) });
-      }, { 'data-role': 'remove-light', title: i < scene.lights.length - 1 ? 'The lights after it move up one number' : '' })));
+      : null);
+}
+
+/** Reset and remove, at the head of the selected light's card. */
+function cardTools(form: Form, scene: FilledScene, i: number): HTMLElement {
+  const editor = form.editor;
+  const later = i < scene.lights.length - 1 ? ': the lights after it move up one number' : '';
+  return h('span', { class: 'card-tools' },
+    button('↺', () => { editor.set(['lights', i], defaultLight(i), null); }, {
+      'data-role': 'reset-light', title: `Reset ${lightName(i)}: every glLight parameter back to OpenGL's defaults`,
+      'aria-label': `Reset ${lightName(i)} to OpenGL's defaults` }),
+    button('✕', () => {
+      const lights = editor.scene().lights.filter((_, n) => n !== i);
+      editor.set(['lights'], lights, null);
+      editor.select({ light: Math.max(0, Math.min(i, lights.length - 1)) });
+    }, { 'data-role': 'remove-light', title: `Remove ${lightName(i)}${later}`, 'aria-label': `Remove ${lightName(i)}` }));
 }
 
 function lightCard(form: Form, scene: FilledScene, i: number): HTMLElement {
@@ -162,7 +169,7 @@ function lightCard(form: Form, scene: FilledScene, i: number): HTMLElement {
     'aria-label': lightName(i) },
   h('div', { class: 'card-head' },
     boolControl(form, ['lights', i, 'enabled'], 'on'),
-    choose, summary),
+    choose, summary, selected ? cardTools(form, scene, i) : null),
   h('div', { class: 'card-line' },
     kindSwitch(form, i),
     h('span', { class: 'swatches' },

@@ -43,7 +43,8 @@ def sized(chromium: Any, server_url: str) -> Iterator[Any]:
 
 def rect(lab: LabPage, selector: str) -> dict[str, float]:
     return dict(lab.page.locator(selector).first.evaluate(
-        "(e) => { const r = e.getBoundingClientRect(); return {top: r.top, bottom: r.bottom, left: r.left, right: r.right}; }"))
+        "(e) => { const r = e.getBoundingClientRect();"
+        " return {top: r.top, bottom: r.bottom, left: r.left, right: r.right}; }"))
 
 
 def lesson_slug() -> str:
@@ -69,7 +70,7 @@ def test_at_1280x720_the_image_and_the_selected_lights_controls_need_no_scrollin
         box = inputs.nth(n).bounding_box()
         if box is None:  # a group not shown for this kind of light
             continue
-        assert 0 <= box["y"] and box["y"] + box["height"] <= 720, inputs.nth(n).get_attribute("data-path")
+        assert box["y"] >= 0 and box["y"] + box["height"] <= 720, inputs.nth(n).get_attribute("data-path")
     # the image is shown at its own size: the drawing buffer is the viewport, pixel for pixel
     assert lab.page.evaluate("""() => { const c = document.getElementById('gl-canvas');
         return [c.width, c.height, c.getBoundingClientRect().width]; }""") == [512, 512, 512]
@@ -101,8 +102,8 @@ def test_at_820x1180_a_tablet_held_upright_everything_works_by_touch(sized: Any)
     assert lab.page.evaluate("() => document.documentElement.scrollWidth") <= 820, "nothing sticks out sideways"
 
     # targets a finger can hit: buttons, menus, boxes and the switches' segments are 40 px or more
-    targets = lab.page.locator("article.light-card.selected button, article.light-card.selected select, "
-                               "article.light-card.selected input[type=number], article.light-card.selected .segments label")
+    card = "article.light-card.selected"
+    targets = lab.page.locator(f"{card} button, {card} select, {card} input[type=number], {card} .segments label")
     small = []
     for n in range(targets.count()):
         box = targets.nth(n).bounding_box()

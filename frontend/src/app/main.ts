@@ -162,16 +162,41 @@ function showHistory(): void {
   redoButton.title = forward === null ? 'Nothing to redo' : `Redo: ${forward} (Ctrl+Shift+Z)`;
 }
 
-/** Everything that shows the scene, after any change of it. */
+const jsonPanel = byId<HTMLDetailsElement>('scene-json-panel');
+let jsonTimer = 0;
+/** The scene JSON box, written out only while it is open (a large inline mesh takes a while), and not while typed in. */
+function showJson(): void {
+  window.clearTimeout(jsonTimer);
+  if (!jsonPanel.open) return;
+  jsonTimer = window.setTimeout(() => {
+    if (document.activeElement !== jsonBox) jsonBox.value = JSON.stringify(lab.scene, null, 2);
+  }, 150);
+}
+jsonPanel.addEventListener('toggle', showJson);
+
+/** What the header and the lesson show, written only when it changes. */
+let shownText = '';
+let shownViewport = '';
+
+/** Everything that shows the scene, after any change of it: kept cheap, it runs for every step of a drag. */
 function showScene(scene: FilledScene): void {
   clampView(scene);
   panels.show(scene);
   callBar.refresh();
-  if (document.activeElement !== jsonBox) jsonBox.value = JSON.stringify(scene, null, 2);
-  titleLine.textContent = scene.title || 'Untitled scene';
-  document.title = `${scene.title ? `${scene.title} · ` : ''}Lighting Lab`;
-  lesson.show(scene.title, scene.description || currentPreset?.description || '');
-  layoutCanvas();
+  showJson();
+  const lessonText = scene.description || currentPreset?.description || '';
+  const text = JSON.stringify([scene.title, lessonText]);
+  if (text !== shownText) {
+    shownText = text;
+    titleLine.textContent = scene.title || 'Untitled scene';
+    document.title = `${scene.title ? `${scene.title} · ` : ''}Lighting Lab`;
+    lesson.show(scene.title, lessonText);
+  }
+  const viewport = `${scene.viewport.width}x${scene.viewport.height}`;
+  if (viewport !== shownViewport) {
+    shownViewport = viewport;
+    layoutCanvas();
+  }
   scheduleOverlay();
 }
 lab.onSceneChanged(showScene);

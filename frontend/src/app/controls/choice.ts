@@ -113,9 +113,12 @@ export function jsonControl(form: Form, path: Path, nullable: boolean): HTMLElem
     }
     r.report(editor.set(path, value, null));
   });
+  let shown: unknown = Symbol('none');
   form.bind((scene: FilledScene) => {
     const v = getAt(scene, path);
-    if (document.activeElement !== input) input.value = v === null || v === undefined ? '' : JSON.stringify(v);
+    if (v === shown || document.activeElement === input) return;  // the same array: no need to write it out again
+    shown = v;
+    input.value = v === null || v === undefined ? '' : JSON.stringify(v);
   });
   return r.row;
 }

@@ -52,9 +52,10 @@ function numberPair(form: Form, path: Path, boxLabel: string, sink: Sink): { sli
 
   const showSlider = (v: number): void => {
     const r = rangeFor(practical, v);
-    slider.min = String(r.min);
-    slider.max = String(r.max);
-    slider.value = String(v);
+    const [min, max, value] = [String(r.min), String(r.max), String(v)];
+    if (slider.min !== min) slider.min = min;
+    if (slider.max !== max) slider.max = max;
+    if (slider.value !== value) slider.value = value;
   };
   const commit = (v: number, from: HTMLInputElement): void => {
     const err = editor.set(path, v, token());

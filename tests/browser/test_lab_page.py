@@ -467,3 +467,41 @@ def test_the_share_link_opens_the_same_image_pixel_for_pixel(page: LabPage) -> N
     assert "#scene=" in url
     page.open(url[len(page.url):])
     assert np.array_equal(page.snapshot(), image)
+
+
+def test_clicking_a_lights_gizmo_or_pressing_its_number_selects_it(page: LabPage) -> None:
+    page.load({**SCENE, "lights": [{"position": [-0.8, 0.5, 1.5, 1]}, {"position": [0.8, -0.3, 1.5, 1],
+                                                                       "diffuse": [1, 0, 0, 1]}]})
+    anchor = {g["light"]: g["anchor"] for g in gizmos(page)}[1]
+    view = page.page.locator("#view").bounding_box()
+    assert view is not None
+    page.page.mouse.click(view["x"] + 1 + anchor[0], view["y"] + 1 + anchor[1])  # the frame's 1 px border
+    page.page.locator('article.light-card.selected[data-light="1"]').wait_for()
+    camera = scene(page)["camera"]
+    assert camera == parse_scene(SCENE).model_dump(mode="json")["camera"], "a click is not an orbit"
+    page.page.locator("#view").focus()
+    page.page.keyboard.press("0")
+    page.page.locator('article.light-card.selected[data-light="0"]').wait_for()
+
+
+def test_the_scenes_menu_lists_lessons_and_instructor_presets_apart(page: LabPage) -> None:
+    slug = "menu-test-preset"
+    headers = {"Authorization": "Bearer browser-test-token"}
+    httpx.delete(f"{page.url}/api/presets/{slug}", headers=headers)
+    created = httpx.post(f"{page.url}/api/presets", headers=headers, json={
+        "slug": slug, "title": "Two lights, one teapot", "description": "An instructor's own preset: try GL_SHININESS.",
+        "author": "tests", "tags": [], "scene": SCENE})
+    assert created.status_code == 201, created.text
+    page.open()
+    page.page.locator("#scenes").click()
+    instructor = page.page.locator('#scenes-dialog section[data-source="instructor"]')
+    entry = instructor.locator(f'button[data-slug="{slug}"]')
+    entry.wait_for()
+    assert "Two lights, one teapot" in entry.inner_text() and "try GL_SHININESS" in entry.inner_text()
+    lessons = page.page.locator('#scenes-dialog section[data-source="lesson"] button[data-slug]')
+    listed = httpx.get(f"{page.url}/api/presets").json()["data"]
+    assert lessons.count() == sum(1 for p in listed if p["source"] == "lesson") >= 14
+    assert instructor.locator("button[data-slug]").count() == sum(1 for p in listed if p["source"] == "instructor")
+    entry.click()
+    wait_for(page, "s.title === 'Page test'")
+    assert "try GL_SHININESS" in page.page.locator("#scene-description").inner_text()

@@ -66,6 +66,7 @@ function showError(owner: ErrorOwner, context: string, err: unknown): void {
     h('p', {}, ...(path ? [h('code', { class: 'path' }, path), ': '] : []), message), close);
   errorBox.hidden = false;
   errorOwner = owner;
+  requestAnimationFrame(() => { layoutCanvas(); });  // the message takes room above the image
 }
 
 function clearError(...owners: ErrorOwner[]): void {
@@ -73,6 +74,7 @@ function clearError(...owners: ErrorOwner[]): void {
   errorBox.hidden = true;
   errorBox.replaceChildren();
   errorOwner = null;
+  requestAnimationFrame(() => { layoutCanvas(); });
 }
 
 /** A short word of what just happened (saved, copied), gone after a while. */
@@ -283,9 +285,11 @@ function layoutCanvas(): void {
   const maxHeight = narrow ? window.innerHeight * 0.42 : Math.max(120, window.innerHeight - top - below - 14);
   const zoom = Math.min(1, Math.max(64, frame.clientWidth) / width, maxHeight / height);
   const css = zoom < 1 ? { w: `${Math.floor(width * zoom)}px`, h: `${Math.floor(height * zoom)}px` } : { w: '', h: '' };
-  if (canvas.style.width !== css.w) canvas.style.width = css.w;
-  if (canvas.style.height !== css.h) canvas.style.height = css.h;
+  if (canvas.style.width === css.w && canvas.style.height === css.h) return;
+  canvas.style.width = css.w;
+  canvas.style.height = css.h;
   viewBox.dataset.zoom = zoom.toFixed(3);
+  scheduleOverlay();
 }
 window.addEventListener('resize', () => { layoutCanvas(); scheduleOverlay(); });
 // on a narrow screen the controls come right after the lesson: the help is one tap away instead
@@ -314,6 +318,21 @@ attachOrbit(viewBox, {
   set: (camera, gesture) => { editor.set(['camera'], camera, gesture); },
   end: (gesture) => { undoHistory.end(gesture); },
   home: () => { editor.set(['camera'], opened.camera, null); },
+  click: (x, y) => {
+    const light = overlay.lightAt(x, y, canvas.getBoundingClientRect().width / lab.scene.viewport.width);
+    if (light === null) return;
+    editor.select({ light });
+    tell(`GL_LIGHT${light} selected: its controls are first on the right.`);
+  },
+});
+viewBox.addEventListener('keydown', (event) => {
+  // 0-7 on the image: select GL_LIGHT0-7
+  if (event.ctrlKey || event.metaKey || event.altKey || !/^[0-7]$/.test(event.key)) return;
+  const light = Number(event.key);
+  if (light >= lab.scene.lights.length) return;
+  event.preventDefault();
+  editor.select({ light });
+  tell(`GL_LIGHT${light} selected.`);
 });
 byId<HTMLButtonElement>('reset-view').addEventListener('click', () => { editor.set(['camera'], opened.camera, null); });
 

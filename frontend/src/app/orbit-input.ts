@@ -3,7 +3,8 @@
  * drag to turn around the point looked at, shift-drag (or the right button, or two fingers) to
  * pan, wheel or pinch to zoom; with the image focused, the arrow keys turn, shift + arrows pan,
  * + / - (or Page Up / Page Down) zoom and Home goes back to the scene's own view. Each drag, each
- * burst of wheel turns and each key press is one undo step.
+ * burst of wheel turns and each key press is one undo step. A press without a drag is a click
+ * (on a light's gizmo, it selects that light).
  */
 import type { FilledCamera } from '../scene';
 import { dolly, orbit, pan } from './orbit';
@@ -17,12 +18,16 @@ export interface OrbitTarget {
   end(gesture: string): void;
   /** Home: the camera of the scene as it was opened */
   home(): void;
+  /** a click (a press and release without a drag) at (x, y) CSS pixels from the image's top left */
+  click(x: number, y: number): void;
 }
 
 const DEGREES_PER_PIXEL = 0.4;
 const KEY_DEGREES = 5;
 const KEY_PAN_PIXELS = 20;
 const WHEEL_IDLE_MS = 300;
+/** a press that moves less than this (CSS pixels) is a click, not a drag */
+const CLICK_SLOP = 4;
 
 let gestures = 0;
 
@@ -31,6 +36,7 @@ export function attachOrbit(el: HTMLElement, target: OrbitTarget): void {
   let gesture: string | null = null;
   let mode: 'orbit' | 'pan' = 'orbit';
   let pinch: { distance: number; mid: { x: number; y: number } } | null = null;
+  let press: { x: number; y: number; moved: number } | null = null;
 
   const begin = (): string => {
     if (gesture === null) gesture = `orbit#${++gestures}`;
@@ -58,6 +64,7 @@ export function attachOrbit(el: HTMLElement, target: OrbitTarget): void {
     pointers.set(event.pointerId, { x: event.clientX, y: event.clientY });
     mode = event.shiftKey || event.button === 2 ? 'pan' : 'orbit';
     pinch = pointers.size === 2 ? twoFingers() : null;
+    press = pointers.size === 1 ? { x: event.clientX, y: event.clientY, moved: 0 } : null;
     el.focus({ preventScroll: true });
     event.preventDefault();
   });
@@ -68,6 +75,10 @@ export function attachOrbit(el: HTMLElement, target: OrbitTarget): void {
     const dy = event.clientY - last.y;
     pointers.set(event.pointerId, { x: event.clientX, y: event.clientY });
     if (dx === 0 && dy === 0) return;
+    if (press !== null) {
+      press.moved = Math.max(press.moved, Math.hypot(event.clientX - press.x, event.clientY - press.y));
+      if (press.moved < CLICK_SLOP) return;  // not a drag yet
+    }
     const token = begin();
     if (pointers.size >= 2) {
       const now = twoFingers();
@@ -87,7 +98,14 @@ export function attachOrbit(el: HTMLElement, target: OrbitTarget): void {
   const release = (event: PointerEvent): void => {
     if (!pointers.delete(event.pointerId)) return;
     pinch = pointers.size === 2 ? twoFingers() : null;
-    if (pointers.size === 0) finish();
+    if (pointers.size === 0) {
+      if (press !== null && press.moved < CLICK_SLOP && event.type === 'pointerup') {
+        const r = el.getBoundingClientRect();
+        target.click(event.clientX - r.left, event.clientY - r.top);
+      }
+      press = null;
+      finish();
+    }
   };
   el.addEventListener('pointerup', release);
   el.addEventListener('pointercancel', release);

@@ -64,6 +64,8 @@ export class Overlay {
   private readonly ctx: CanvasRenderingContext2D;
   /** what the last frame drew, for `notes` */
   truncated: string[] = [];
+  /** the gizmos of the last frame drawn */
+  private drawn: LightGizmo[] = [];
 
   constructor(readonly canvas: HTMLCanvasElement, private readonly meshes: OverlayMeshes) {
     const ctx = canvas.getContext('2d');
@@ -104,8 +106,25 @@ export class Overlay {
     const gizmos = options.gizmos ? lightGizmos(scene) : [];
     const bounds = { width: scene.viewport.width, height: scene.viewport.height };
     for (const g of gizmos) this.gizmo(g, g.light === options.selected, px, bounds);
+    this.drawn = gizmos;
     this.canvas.dataset.gizmos = JSON.stringify(gizmos.map((g) => ({ light: g.light, kind: g.kind, anchor: g.anchor,
       head: g.head, edge: g.edge, lines: g.lines.length })));
+  }
+
+  /**
+   * The light whose gizmo (its point, arrow tail or edge marker) is nearest to (x, y), CSS pixels
+   * on an image shown at `zoom` CSS pixels per image pixel, within 16 CSS pixels; else null.
+   */
+  lightAt(x: number, y: number, zoom: number): number | null {
+    let best: { light: number; d: number } | null = null;
+    for (const g of this.drawn) {
+      for (const p of [g.anchor, g.edge?.at ?? null]) {
+        if (p === null) continue;
+        const d = Math.hypot(p[0] * zoom - x, p[1] * zoom - y);
+        if (d <= 16 && (best === null || d < best.d)) best = { light: g.light, d };
+      }
+    }
+    return best?.light ?? null;
   }
 
   private segments(s: Segments, color: string, width: number): void {

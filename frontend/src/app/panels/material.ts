@@ -101,6 +101,13 @@ export function materialPanel(form: Form, scene: FilledScene): HTMLElement {
     'data-role': 'select-object' },
   ...scene.objects.map((_, n) => h('option', { value: n, selected: n === k }, `objects[${n}]: ${objectTitle(scene, n)}`)));
   picker.addEventListener('change', () => { editor.select({ object: Number(picker.value) }); });
+  form.bind((s) => {
+    s.objects.forEach((_, n) => {
+      const option = picker.options[n];
+      const text = `objects[${n}]: ${objectTitle(s, n)}`;
+      if (option !== undefined && option.textContent !== text) option.textContent = text;
+    });
+  });
   const side = editor.view.side;
   const panel = h('div', { role: 'tabpanel', id: 'material-panel', 'aria-labelledby': `material-tab-${side}`,
     class: 'tab-panel' },

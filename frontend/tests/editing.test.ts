@@ -60,11 +60,11 @@ describe('undo and redo, one step per gesture', () => {
     h.record(2, 'drag', 'g1');
     h.end('g1');
     h.record(3, 'click', null);
-    expect(h.undo(4)?.scene).toBe(3);
-    expect(h.undo(3)?.scene).toBe(0);  // the whole drag
+    expect(h.undo(4)?.state).toBe(3);
+    expect(h.undo(3)?.state).toBe(0);  // the whole drag
     expect(h.undo(0)).toBeNull();
-    expect(h.redo(0)?.scene).toBe(3);
-    expect(h.redo(3)?.scene).toBe(4);
+    expect(h.redo(0)?.state).toBe(3);
+    expect(h.redo(3)?.state).toBe(4);
     expect(h.redo(4)).toBeNull();
   });
 
@@ -73,25 +73,25 @@ describe('undo and redo, one step per gesture', () => {
     h.record('a', 'x', 'g1');
     h.record('b', 'x', 'g2');
     expect(h.nextUndo()).toBe('x');
-    expect(h.undo('c')?.scene).toBe('b');
+    expect(h.undo('c')?.state).toBe('b');
     h.record('b', 'y', null);
     expect(h.nextRedo()).toBeNull();
-    expect(h.undo('d')?.scene).toBe('b');
-    expect(h.undo('b')?.scene).toBe('a');
+    expect(h.undo('d')?.state).toBe('b');
+    expect(h.undo('b')?.state).toBe('a');
   });
 
   it('an undo in the middle of a gesture ends it', () => {
     const h = new History<number>();
     h.record(0, 'drag', 'g');
-    expect(h.undo(1)?.scene).toBe(0);
+    expect(h.undo(1)?.state).toBe(0);
     h.record(0, 'drag', 'g');  // the same token again: a step of its own
-    expect(h.undo(2)?.scene).toBe(0);
+    expect(h.undo(2)?.state).toBe(0);
   });
 
   it('keeps a bounded number of steps', () => {
     const h = new History<number>(3);
     for (let n = 0; n < 10; n++) h.record(n, 'n', null);
-    expect([h.undo(10)?.scene, h.undo(9)?.scene, h.undo(8)?.scene, h.undo(7)]).toEqual([9, 8, 7, null]);
+    expect([h.undo(10)?.state, h.undo(9)?.state, h.undo(8)?.state, h.undo(7)]).toEqual([9, 8, 7, null]);
   });
 });
 
@@ -168,5 +168,17 @@ describe('bits of the page', () => {
       { kind: 'p', text: 'Then look.' },
     ]);
     expect(lessonBlocks('')).toEqual([]);
+  });
+});
+
+describe('color pickers never clamp behind the student\'s back', () => {
+  it('show the hue of a color brighter than 1, and a pick keeps its brightness', async () => {
+    const { brightness, hexOf, picked } = await import('../src/app/controls/color');
+    expect(hexOf([0.5, 1, 0, 1])).toBe('#80ff00');
+    expect(brightness([3, 1.5, 0, 1])).toBe(3);
+    expect(hexOf([3, 1.5, 0, 1])).toBe('#ff8000');
+    expect(picked('#ff0000', [3, 3, 3, 0.5])).toEqual([3, 0, 0, 0.5]);
+    expect(picked('#336699', [0.1, 0.2, 0.3, 1])).toEqual([0.2, 0.4, 0.6, 1]);
+    expect(hexOf([-1, 0.5, 2, 1])).toBe('#0040ff');  // over its brightness, 2; a negative channel shows as none
   });
 });

@@ -139,7 +139,10 @@ def set_through_page(lab: LabPage, path: str, value: Any) -> None:
         for n, v in enumerate(value):
             type_number(lab, f"{path}.{n}", v)
         return
-    # an inline mesh's array: its JSON box, applied when left
+    # an inline mesh's array: its JSON box (behind "Edit the arrays"), applied when left
     box = page.locator(f'textarea[data-path="{path}"]')
+    details = box.locator("xpath=ancestor::details[1]")
+    if details.get_attribute("open") is None:
+        details.locator("summary").click()
     box.fill("" if value is None else json.dumps(value))
     box.press("Tab")

@@ -164,3 +164,112 @@ def test_a_lost_webgl_context_is_named(lab: LabPage) -> None:
         assert "WebGL context was lost" in lab.page.locator("#error").inner_text()
     finally:
         lab.open()
+
+
+# ---------------------------------------------------------------- found in the review of the lab page
+
+
+def test_undo_while_typing_in_a_text_box_shows_the_undone_text(lab: LabPage) -> None:
+    lab.open()
+    lab.load(SCENE)
+    title = lab.page.locator('input[type=text][data-path="title"]')
+    title.fill("Regressions XYZ")
+    wait_for(lab, "s.title === 'Regressions XYZ'")
+    title.press("Control+z")
+    wait_for(lab, "s.title === 'Regressions'")
+    assert title.input_value() == "Regressions", "the box shows the scene's value after an undo"
+    title.press("End")
+    title.type("!")
+    wait_for(lab, "s.title === 'Regressions!'")
+
+
+def test_typed_triangles_can_grow_a_vertex_at_a_time(lab: LabPage) -> None:
+    lab.open()
+    lab.load({**SCENE, "objects": [{"mesh": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]],
+                                             "normals": [[0, 0, 1]] * 3, "indices": [[0, 1, 2]]}}]})
+    select_object(lab, 0)
+    lab.page.locator("details.inline-arrays > summary").click()
+    positions = lab.page.locator('textarea[data-path="objects.0.mesh.positions"]')
+    normals = lab.page.locator('textarea[data-path="objects.0.mesh.normals"]')
+    indices = lab.page.locator('textarea[data-path="objects.0.mesh.indices"]')
+    positions.fill("[[0,0,0],[1,0,0],[0,1,0],[1,1,0]]")
+    positions.press("Tab")
+    message = lab.page.locator('.ctl[data-field="objects.0.mesh.normals"] .msg')
+    assert message.is_visible() and "objects[0].mesh.normals" in message.inner_text(), message.inner_text()
+    assert positions.input_value() == "[[0,0,0],[1,0,0],[0,1,0],[1,1,0]]", "what was typed stays until it is valid"
+    assert len(scene(lab)["objects"][0]["mesh"]["positions"]) == 3, "nothing changed yet"
+    normals.fill("[[0,0,1],[0,0,1],[0,0,1],[0,0,1]]")
+    normals.press("Tab")
+    indices.fill("[[0,1,2],[1,3,2]]")
+    indices.press("Tab")
+    wait_for(lab, "s.objects[0].mesh.positions.length === 4 && s.objects[0].mesh.indices.length === 2")
+    assert message.is_hidden()
+    lab.page.locator('.ctl[data-field="objects.0.mesh.primitive"]').hover()
+    assert len(lab.page.locator("#gl-call").inner_text()) < 200, "the call bar names the mesh, not its numbers"
+
+
+def focused(lab: LabPage) -> str:
+    return str(lab.page.evaluate("() => { const e = document.activeElement;"
+                                 " return e.dataset.key || e.dataset.path || e.id || e.tagName; }"))
+
+
+def test_the_focus_survives_the_rebuilds_it_causes(lab: LabPage) -> None:
+    lab.open()
+    lab.load(SCENE)
+    lab.page.locator('[data-key="select-light-1"]').focus()
+    lab.page.keyboard.press("Enter")
+    lab.page.locator('article.light-card.selected[data-light="1"]').wait_for()
+    assert focused(lab) == "select-light-1"
+    lab.page.locator('[data-key="remove-light-1"]').focus()
+    lab.page.keyboard.press("Enter")
+    wait_for(lab, "s.lights.length === 1")
+    assert focused(lab) == "h-lights", "the removed light's section heading, not the page"
+    lab.page.locator('[data-key="material-tab-front"]').focus()
+    lab.page.keyboard.press("ArrowRight")
+    lab.page.locator('[data-key="material-tab-back"][aria-selected="true"]').wait_for()
+    assert focused(lab) == "material-tab-back", "the focus follows the selected tab"
+    lab.page.locator('[data-key="add-sphere"]').focus()
+    lab.page.keyboard.press("Enter")
+    wait_for(lab, "s.objects.length === 3")
+    assert focused(lab) == "add-sphere"
+    lab.page.locator('input[type=radio][data-path="lights.0.kind"][value="directional"]').focus()
+    lab.page.keyboard.press("ArrowRight")  # to Spot: a rebuild-free change, the same radio group
+    wait_for(lab, "s.lights[0].spot_cutoff === 30")
+    assert lab.page.evaluate("() => document.activeElement.value") == "spot"
+
+
+def test_undoing_the_opening_of_a_preset_brings_back_the_lesson_and_the_address(lab: LabPage) -> None:
+    presets = [p for p in httpx.get(f"{lab.url}/api/presets").json()["data"] if p["description"]]
+    lab.open()
+    lab.load({**SCENE, "description": "My own lesson."})
+    pick_preset(lab, presets[0]["slug"])
+    lesson = lab.page.locator("#scene-description")
+    lab.page.wait_for_function("(t) => document.getElementById('scene-description').textContent.includes(t)",
+                               arg=presets[0]["description"][:40])
+    lab.page.keyboard.press("Control+z")
+    wait_for(lab, "s.description === 'My own lesson.'")
+    assert lesson.inner_text() == "My own lesson."
+    assert "preset=" not in lab.page.evaluate("() => location.search")
+    lab.page.keyboard.press("Control+Shift+z")
+    lab.page.wait_for_function("(slug) => location.search.includes(slug)", arg=presets[0]["slug"])
+
+
+def test_a_change_to_the_same_value_makes_no_undo_step(lab: LabPage) -> None:
+    lab.open()
+    lab.load(SCENE)
+    assert "open a scene" in (lab.page.locator("#undo").get_attribute("title") or "")
+    lab.page.locator("#reset-view").click()  # the view is the scene's own already
+    lab.page.locator("#reset-scene").click()  # and the scene is as it was opened
+    assert "open a scene" in (lab.page.locator("#undo").get_attribute("title") or ""), "still the same step"
+
+
+def test_removing_an_object_keeps_the_selection_on_the_object_it_was_on(lab: LabPage) -> None:
+    lab.open()
+    lab.load({**SCENE, "objects": [{"name": n, "mesh": {"primitive": "cube"}} for n in ("a", "b", "c")]})
+    select_object(lab, 2)
+    lab.page.get_by_role("button", name="remove objects[0]").click()
+    wait_for(lab, "s.objects.length === 2")
+    assert "objects[1]: c" in lab.page.locator("li.object-row.selected").inner_text()
+    lab.page.get_by_role("button", name="draw objects[1] earlier").click()
+    wait_for(lab, "s.objects[0].name === 'c'")
+    assert "objects[0]: c" in lab.page.locator("li.object-row.selected").inner_text(), "moving keeps it too"

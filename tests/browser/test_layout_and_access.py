@@ -139,6 +139,23 @@ def test_at_820x1180_a_tablet_held_upright_everything_works_by_touch(sized: Any)
         touch("touchMove", [(cx - 40 - 16 * n, cy), (cx + 40 + 16 * n, cy)])
     touch("touchEnd", [])
     assert camera_distance(lab) < before * 0.7, "spreading two fingers zooms in"
+
+    # a light selected by a tap opens where the student can see it: below the image, which stays on top
+    choose = lab.page.locator('[data-key="select-light-1"]')
+    choose.evaluate("(e) => e.scrollIntoView({ block: 'end' })")
+    box = choose.bounding_box()
+    assert box is not None
+    touch("touchStart", [(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)])
+    touch("touchEnd", [])
+    lab.page.locator('article.light-card.selected[data-light="1"]').wait_for()
+    lab.page.wait_for_timeout(300)
+    stage_bottom = rect(lab, ".stage")["bottom"]
+    opened = rect(lab, 'article.light-card.selected[data-light="1"]')
+    assert opened["top"] >= stage_bottom - 1, f"the card ({opened['top']}) is under the image (to {stage_bottom})"
+    # the object list's buttons and check boxes are finger-sized too
+    rows = lab.page.locator(".object-row button, .object-row input[type=checkbox]")
+    sizes = [rows.nth(n).bounding_box() for n in range(rows.count())]
+    assert all(b is not None and b["height"] >= 28 and b["width"] >= 28 for b in sizes), sizes
     lab.page.screenshot(path=str(SHOTS / "lab-820x1180-after-touch.png"))
 
 

@@ -16,7 +16,9 @@ export function rangeText(node: SchemaNode): string {
   const alternatives = node.anyOf?.filter((a) => a.type !== 'null');
   if (alternatives !== undefined && alternatives.length > 0) {
     const nullable = alternatives.length < (node.anyOf?.length ?? 0);
-    const parts = alternatives.map((a) => (a.const !== undefined ? `exactly ${JSON.stringify(a.const)}` : rangeText(a)));
+    const parts = alternatives.map((a) => (a.const !== undefined ? `exactly ${JSON.stringify(a.const)}` : rangeText(a)))
+      .filter((p) => p !== '');
+    if (parts.length === 0) return nullable ? 'on, or off (none)' : '';
     return parts.join(', or ') + (nullable ? ', or none' : '');
   }
   if (node.type === 'number' || node.type === 'integer') {

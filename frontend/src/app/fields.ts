@@ -9,9 +9,8 @@
  * with no entry here, so a new field of the format cannot appear in the page without its name.
  */
 import type { FilledLight, FilledObject, FilledScene, TransformOp } from '../scene';
+import type { Path } from './dom';
 import { cBool, cFloat, cVector, enableCall, lightName } from './gl-call';
-
-export type Path = readonly (string | number)[];
 
 export interface Slider {
   min: number;
@@ -113,8 +112,12 @@ const backfv = (pname: string, key: MaterialColor) => (s: FilledScene, at: Where
 
 const meshCall = (what: string) => (s: FilledScene, at: Where): string => {
   const mesh = object(s, at).mesh;
-  const args = Object.entries(mesh).filter(([key]) => key !== 'primitive').map(([key, v]) => `${key} ${String(v)}`);
-  return `/* ${what}: the lab's ${'primitive' in mesh ? mesh.primitive : 'mesh'} (${args.join(', ')}), `
+  if ('positions' in mesh) {
+    return `/* ${what}: ${mesh.positions.length} vertices, ${mesh.indices.length} triangles, drawn as glBegin(GL_TRIANGLES) … glEnd() */`;
+  }
+  // a primitive's few numbers, or a mesh file's name: never a whole array into the call bar
+  const args = Object.entries(mesh).filter(([key, v]) => key !== 'primitive' && typeof v !== 'object').map(([key, v]) => `${key} ${String(v)}`);
+  return `/* ${what}: the lab's ${'primitive' in mesh ? mesh.primitive : 'mesh file'} (${args.join(', ')}), `
     + 'drawn as glBegin(GL_TRIANGLES) … glEnd() */';
 };
 

@@ -1,5 +1,5 @@
 /**
- * Undo and redo over whole scenes, one step per gesture.
+ * Undo and redo over whole states (a scene and what came with it), one step per gesture.
  *
  * A gesture is whatever a student does in one go: a whole slider drag, the typing in one box until
  * it is left, one orbit drag, a burst of wheel turns, one click. Every change carries the token of
@@ -9,7 +9,8 @@
  */
 
 export interface Step<S> {
-  scene: S;
+  /** what the step goes back (or forward) to */
+  state: S;
   /** what the step did, in words ("GL_SPOT_CUTOFF", "orbit", "open a scene") */
   label: string;
 }
@@ -27,7 +28,7 @@ export class History<S> {
    */
   record(before: S, label: string, gesture: string | null): void {
     if (gesture !== null && gesture === this.open) return;
-    this.past.push({ scene: before, label });
+    this.past.push({ state: before, label });
     if (this.past.length > this.limit) this.past.shift();
     this.future = [];
     this.open = gesture;
@@ -38,21 +39,21 @@ export class History<S> {
     if (this.open === gesture) this.open = null;
   }
 
-  /** The scene to go back to from `current`, or null when there is none. */
+  /** The state to go back to from `current`, or null when there is none. */
   undo(current: S): Step<S> | null {
     this.open = null;
     const step = this.past.pop();
     if (step === undefined) return null;
-    this.future.push({ scene: current, label: step.label });
+    this.future.push({ state: current, label: step.label });
     return step;
   }
 
-  /** The scene to go forward to from `current`, or null when there is none. */
+  /** The state to go forward to from `current`, or null when there is none. */
   redo(current: S): Step<S> | null {
     this.open = null;
     const step = this.future.pop();
     if (step === undefined) return null;
-    this.past.push({ scene: current, label: step.label });
+    this.past.push({ state: current, label: step.label });
     return step;
   }
 

@@ -10,13 +10,13 @@
 import '../style.css';
 import { Renderer } from '../gl/renderer';
 import { AssetLoader } from '../meshes/build';
-import { decodeSceneText, fillModel, parseScene, SceneError, type FilledScene } from '../scene';
+import { decodeSceneText, parseScene, SceneError, type FilledScene } from '../scene';
 import { benchmark, type LightlabApi } from './automation';
 import { CallBar } from './call-bar';
 import { compareView } from './compare-view';
-import type { Editor, ViewState } from './controls/form';
+import { sameValue, type Editor, type ViewState } from './controls/form';
 import { DEFAULT_SCENE } from './default-scene';
-import { h, setAt, type Path } from './dom';
+import { getAt, h, setAt, type Path } from './dom';
 import { glName } from './fields';
 import { fileKind, MeshLibrary, readSceneFile, saveSceneFile } from './files';
 import { History } from './history';
@@ -26,6 +26,7 @@ import { decodeSceneLink, encodeSceneLink, sceneParam } from './links';
 import { attachOrbit } from './orbit-input';
 import { Overlay, OverlayMeshes } from './overlay';
 import { Panels } from './panels';
+import { addObject } from './panels/objects';
 import { fetchPreset, type Preset } from './presets';
 import { sceneMenu } from './scene-menu';
 
@@ -109,9 +110,27 @@ canvas.addEventListener('webglcontextlost', (event) => {
 
 const lab = new Lab(renderer, parseScene(DEFAULT_SCENE));
 lab.onFailure((err) => { showError('scene', 'This scene cannot be drawn', err); });
-const undoHistory = new History<FilledScene>();
+
+/**
+ * What an undo step brings back: the scene, and what came with it when it was opened: the preset
+ * it came from (its lesson text, the `?preset=` of the address) and the scene "Reset scene" and
+ * Home go back to.
+ */
+interface Snapshot {
+  scene: FilledScene;
+  preset: Preset | null;
+  opened: FilledScene;
+}
+const undoHistory = new History<Snapshot>();
 /** the scene as it was last opened: what "Reset scene" and the Home key go back to */
 let opened: FilledScene = lab.scene;
+/**
+ * The preset the current scene came from, for its lesson text: kept while the student changes the
+ * scene, dropped when a link, a file or the automation interface opens another.
+ */
+let currentPreset: Preset | null = null;
+const snapshot = (): Snapshot => ({ scene: lab.scene, preset: currentPreset, opened });
+
 const view: ViewState = { light: 0, object: 0, side: 'front' };
 const overlayOptions = { gizmos: true, normals: false, wireframe: false };
 const meshLibrary = new MeshLibrary();
@@ -123,13 +142,28 @@ function clampView(scene: FilledScene): void {
   view.object = Math.max(0, Math.min(view.object, scene.objects.length - 1));
 }
 
+/** Whether the change being shown came from a control (it keeps what is typed in it) or from elsewhere. */
+let changeFromControl = false;
+
 const editor: Editor = {
   scene: () => lab.scene,
-  set(path: Path, value: unknown, gesture: string | null) {
+  set(path: Path, value: unknown, gesture: string | null, select?: Partial<ViewState>) {
     const before = lab.scene;
-    const err = lab.apply(setAt(before, path, value));
+    if (sameValue(getAt(before, path), value)) {  // nothing changes: no frame, no undo step
+      if (select !== undefined) editor.select(select);
+      return null;
+    }
+    if (select !== undefined) Object.assign(view, select);
+    const at = snapshot();
+    changeFromControl = true;
+    let err: SceneError | null;
+    try {
+      err = lab.apply(setAt(before, path, value));
+    } finally {
+      changeFromControl = false;
+    }
     if (err !== null) return err;
-    undoHistory.record(before, path.length > 0 ? glName(path) : 'scene', gesture);
+    undoHistory.record(at, path.length > 0 ? glName(path) : 'scene', gesture);
     showHistory();
     return null;
   },
@@ -139,7 +173,7 @@ const editor: Editor = {
   select(patch) {
     Object.assign(view, patch);
     clampView(lab.scene);
-    panels.show(lab.scene);
+    panels.show(lab.scene, false);
     scheduleOverlay();
   },
 };
@@ -148,12 +182,6 @@ const panels = new Panels(byId('panels'), editor, meshLibrary);
 const callBar = new CallBar(byId('call'), () => lab.scene);
 const lesson = lessonView(byId('lesson'));
 const overlay = new Overlay(overlayCanvas, new OverlayMeshes(assets, () => { scheduleOverlay(); }));
-
-/**
- * The preset the current scene came from, for its lesson text: kept while the student changes the
- * scene, dropped when a link, a file or the automation interface opens another.
- */
-let currentPreset: Preset | null = null;
 
 function showHistory(): void {
   const back = undoHistory.nextUndo();
@@ -183,7 +211,7 @@ let shownViewport = '';
 /** Everything that shows the scene, after any change of it: kept cheap, it runs for every step of a drag. */
 function showScene(scene: FilledScene): void {
   clampView(scene);
-  panels.show(scene);
+  panels.show(scene, !changeFromControl);
   callBar.refresh();
   showJson();
   const lessonText = scene.description || currentPreset?.description || '';
@@ -204,6 +232,15 @@ function showScene(scene: FilledScene): void {
 lab.onSceneChanged(showScene);
 lab.onSceneLoaded(() => { Object.assign(view, { light: 0, object: 0, side: 'front' }); });
 
+/** The address names the preset the scene came from (`?preset=`), or no scene at all. */
+function showPresetInAddress(preset: Preset | null): void {
+  const url = new URL(window.location.href);
+  url.hash = '';
+  if (preset === null) url.searchParams.delete('preset');
+  else url.searchParams.set('preset', preset.slug);
+  if (url.href !== window.location.href) window.history.replaceState(null, '', url);
+}
+
 /**
  * The one way a whole scene is opened (links, presets, files, the JSON editor, the automation
  * interface): load it, make it one undo step and the scene "Reset scene" goes back to, and take
@@ -212,11 +249,11 @@ lab.onSceneLoaded(() => { Object.assign(view, { light: 0, object: 0, side: 'fron
  * stays). `first`: the page's first scene (nothing to undo to; an error on show stays).
  */
 async function openScene(data: unknown, context: string, preset?: Preset | null, first = false): Promise<FilledScene> {
-  const before = lab.scene;
+  const at = snapshot();
   try {
     const scene = await lab.load(data);
     if (preset !== undefined) currentPreset = preset;
-    if (!first) undoHistory.record(before, 'open a scene', null);
+    if (!first) undoHistory.record(at, 'open a scene', null);
     opened = scene;
     showHistory();
     showScene(scene);
@@ -228,20 +265,29 @@ async function openScene(data: unknown, context: string, preset?: Preset | null,
   }
 }
 
-function restore(scene: FilledScene): void {
-  const err = lab.apply(scene);
+/** Go back (or forward) to a step: its scene, and the preset and opened scene that came with it. */
+function restore(step: Snapshot): void {
+  const presetChanged = step.preset !== currentPreset;
+  currentPreset = step.preset;
+  opened = step.opened;
+  const err = lab.apply(step.scene);
   if (err !== null) showError('scene', 'This step cannot be restored', err);
+  if (presetChanged) {
+    showPresetInAddress(currentPreset);
+    shownText = '';  // the lesson text may be another preset's
+    showScene(lab.scene);
+  }
   showHistory();
 }
 
 function undo(): void {
-  const step = undoHistory.undo(lab.scene);
-  if (step !== null) { restore(step.scene); tell(`Undone: ${step.label}`); }
+  const step = undoHistory.undo(snapshot());
+  if (step !== null) { restore(step.state); tell(`Undone: ${step.label}`); }
 }
 
 function redo(): void {
-  const step = undoHistory.redo(lab.scene);
-  if (step !== null) { restore(step.scene); tell(`Redone: ${step.label}`); }
+  const step = undoHistory.redo(snapshot());
+  if (step !== null) { restore(step.state); tell(`Redone: ${step.label}`); }
 }
 
 undoButton.addEventListener('click', undo);
@@ -257,9 +303,13 @@ window.addEventListener('keydown', (event) => {
 }, { capture: true });
 
 byId<HTMLButtonElement>('reset-scene').addEventListener('click', () => {
-  const before = lab.scene;
+  if (sameValue(lab.scene, opened)) {
+    tell('The scene is already as it was opened.');
+    return;
+  }
+  const at = snapshot();
   if (lab.apply(opened) === null) {
-    undoHistory.record(before, 'reset the scene', null);
+    undoHistory.record(at, 'reset the scene', null);
     showHistory();
     tell('The scene is as it was opened (undo brings your changes back).');
   }
@@ -294,6 +344,10 @@ function layoutCanvas(): void {
 window.addEventListener('resize', () => { layoutCanvas(); scheduleOverlay(); });
 // on a narrow screen the controls come right after the lesson: the help is one tap away instead
 if (window.matchMedia('(max-width: 900px)').matches) byId<HTMLDetailsElement>('how').open = false;
+// there the image stays at the top: what the keyboard or a selection scrolls to must land below it
+new ResizeObserver(([entry]) => {
+  document.documentElement.style.setProperty('--stage-h', `${Math.ceil(entry?.target.getBoundingClientRect().height ?? 0)}px`);
+}).observe(viewBox.closest('.stage') ?? viewBox);
 
 let overlayFrame = 0;
 function scheduleOverlay(): void {
@@ -373,11 +427,7 @@ async function openPreset(slug: string): Promise<void> {
     showError('scene', context, err);
     return;
   }
-  if (!(await openScene(preset.scene, context, preset).then(() => true, () => false))) return;
-  const url = new URL(window.location.href);
-  url.hash = '';
-  url.searchParams.set('preset', slug);
-  window.history.replaceState(null, '', url);
+  if (await openScene(preset.scene, context, preset).then(() => true, () => false)) showPresetInAddress(preset);
 }
 
 const fileInput = byId<HTMLInputElement>('scene-file');
@@ -401,11 +451,9 @@ async function addMeshFile(file: File): Promise<void> {
   tell(`Uploading ${file.name}…`);
   try {
     const info = await meshLibrary.upload(file);
-    const objects = lab.scene.objects;
-    const err = editor.set(['objects'], [...objects, fillModel('SceneObject', { name: file.name, mesh: { asset: info.id } })], null);
+    const err = addObject(editor, { asset: info.id }, file.name);
     if (err !== null) throw err;
-    editor.select({ object: objects.length });
-    tell(`${file.name}: ${info.triangle_count.toLocaleString('en')} triangles, added as objects[${objects.length}].`);
+    tell(`${file.name}: ${info.triangle_count.toLocaleString('en')} triangles, added as objects[${lab.scene.objects.length - 1}].`);
   } catch (err) {
     showError('scene', `${file.name} cannot be used as a mesh`, err);
   }

@@ -8,7 +8,7 @@ import { defaultAt, type FilledScene, type SceneError } from '../../scene';
 import { button, getAt, glCode, h, idOf, pathKey, type Path } from '../dom';
 import { fieldInfo, glName, type FieldInfo } from '../fields';
 
-/** The page's state besides the scene: what is selected, which tabs are open. Not undone. */
+/** The page's state besides the scene: what is selected, which tab is open. Not undone. */
 export interface ViewState {
   light: number;
   object: number;
@@ -19,9 +19,11 @@ export interface Editor {
   scene(): FilledScene;
   /**
    * Change the value at `path`: validated, drawn, and recorded as part of `gesture` (null: a
-   * step of its own). Returns the error, and changes nothing, when the result is not valid.
+   * step of its own); `select`, what to select with it (the panels are built once, for both).
+   * Returns the error, and changes nothing, when the result is not valid. Setting the value a
+   * path already has changes nothing and makes no step.
    */
-  set(path: Path, value: unknown, gesture: string | null): SceneError | null;
+  set(path: Path, value: unknown, gesture: string | null, select?: Partial<ViewState>): SceneError | null;
   /** the gesture is over: the next change starts a new undo step */
   end(gesture: string): void;
   /** the student hovers over (or leaves: null) or focuses (or leaves) the control of `path`: show its call */
@@ -31,21 +33,27 @@ export interface Editor {
   select(patch: Partial<ViewState>): void;
 }
 
+/**
+ * How a control shows a scene. `external`: the change came from elsewhere (an undo, an orbit, a
+ * scene opened), so even the box being typed in shows the scene's value; otherwise the control
+ * that made the change keeps what the student is typing ("0." stays "0.").
+ */
+export type Show = (scene: FilledScene, external: boolean) => void;
+
 /** The controls of one build of the panels: each registers how it shows a scene. */
 export class Form {
-  private readonly syncs: ((scene: FilledScene) => void)[] = [];
+  private readonly shows: Show[] = [];
 
   constructor(readonly editor: Editor) {}
 
   /** `show` is called with every new scene (and once now). */
-  bind(show: (scene: FilledScene) => void): void {
-    this.syncs.push(show);
-    show(this.editor.scene());
+  bind(show: Show): void {
+    this.shows.push(show);
+    show(this.editor.scene(), true);
   }
 
-  /** Show `scene` in every control, except what the student is typing into right now. */
-  sync(scene: FilledScene): void {
-    for (const show of this.syncs) show(scene);
+  sync(scene: FilledScene, external: boolean): void {
+    for (const show of this.shows) show(scene, external);
   }
 
   get(path: Path): unknown {
@@ -72,9 +80,15 @@ export function gestures(editor: Editor, path: Path, ...elements: HTMLElement[])
   return () => token;
 }
 
-/** Equal as JSON values (numbers, strings, booleans, null, arrays). */
+/** Equal as JSON values (numbers, strings, booleans, null, arrays, objects), without writing them out. */
 export function sameValue(a: unknown, b: unknown): boolean {
-  return JSON.stringify(a) === JSON.stringify(b);
+  if (a === b) return true;
+  if (typeof a !== 'object' || typeof b !== 'object' || a === null || b === null) return false;
+  if (Array.isArray(a) !== Array.isArray(b)) return false;
+  const ka = Object.keys(a);
+  const kb = Object.keys(b);
+  if (ka.length !== kb.length) return false;
+  return ka.every((k) => sameValue((a as Record<string, unknown>)[k], (b as Record<string, unknown>)[k]));
 }
 
 /** How a value is written in a hint: `180`, `[1, 1, 1, 1]`, `GL_SMOOTH`. */
@@ -83,6 +97,19 @@ export function describe(value: unknown, info: FieldInfo | null): string {
   if (Array.isArray(value)) return `[${value.map((v) => describe(v, null)).join(', ')}]`;
   if (value === null) return 'none';
   return typeof value === 'string' ? value : JSON.stringify(value);
+}
+
+/** The line under a control for its own error, and how to show (or clear) one there. */
+export function messageLine(path: Path, marked: HTMLElement): { el: HTMLElement; report: (err: SceneError | null) => void } {
+  const el = h('p', { class: 'msg', id: idOf(path, 'msg'), role: 'alert', hidden: true });
+  return {
+    el,
+    report(err) {
+      marked.classList.toggle('invalid', err !== null);
+      el.hidden = err === null;
+      el.textContent = err === null ? '' : err.message;
+    },
+  };
 }
 
 export interface Row {
@@ -102,18 +129,11 @@ export function row(form: Form, path: Path, kind: string, forId: string | null, 
   const labelChildren = [glCode(name), info !== null ? h('span', { class: 'what' }, info.label) : null];
   const label = forId === null ? h('span', { class: 'name' }, ...labelChildren)
     : h('label', { class: 'name', for: forId }, ...labelChildren);
-  const msg = h('p', { class: 'msg', id: idOf(path, 'msg'), role: 'alert', hidden: true });
-  const reset = resetButton(form, path, name);
-  const el = h('div', { class: `ctl ${kind}`, 'data-field': pathKey(path) }, label, ...controls, reset, msg);
+  const el = h('div', { class: `ctl ${kind}`, 'data-field': pathKey(path) }, label, ...controls);
+  const message = messageLine(path, el);
+  el.append(...[resetButton(form, path, name, message.report), message.el].filter((e): e is HTMLElement => e !== null));
   pointable(form.editor, el, path);
-  return {
-    row: el,
-    report(err) {
-      el.classList.toggle('invalid', err !== null);
-      msg.hidden = err === null;
-      msg.textContent = err === null ? '' : err.message;
-    },
-  };
+  return { row: el, report: message.report };
 }
 
 /** Hovering over or focusing inside `el` shows the call of `path`, until the pointer or the focus leaves. */
@@ -124,15 +144,21 @@ export function pointable(editor: Editor, el: HTMLElement, path: Path): void {
   el.addEventListener('focusout', () => { editor.point(null, 'focus'); });
 }
 
-/** A reset of the value at `path` to the format's default; disabled while it is the default. */
-export function resetButton(form: Form, path: Path, name: string): HTMLButtonElement | null {
+/**
+ * A reset of the value at `path` to the format's default; disabled while it is the default.
+ * `report` shows why a default is refused (a far plane's default nearer than the near plane).
+ */
+export function resetButton(form: Form, path: Path, name: string,
+  report: (err: SceneError | null) => void): HTMLButtonElement | null {
   const scene = form.editor.scene();
   const fallback = defaultAt(scene, path);
   if (fallback === undefined) return null;
   const info = fieldInfo(path);
   const shown = describe(fallback, info);
   const b = button('↺', () => {
-    form.editor.set(path, defaultAt(form.editor.scene(), path), null);
+    report(form.editor.set(path, defaultAt(form.editor.scene(), path), null));
+    // at the default now, the button is disabled: the focus goes on to the value it reset
+    if (b.disabled) b.closest('.ctl, .vector')?.querySelector<HTMLElement>('input, select, textarea')?.focus();
   }, { class: 'reset', 'data-path': pathKey(path), 'data-role': 'reset', title: `Reset to the default, ${shown}`,
     'aria-label': `Reset ${name} to its default, ${shown}` });
   form.bind((s) => {

@@ -8,7 +8,7 @@
 import type { FilledScene, SceneError } from '../../scene';
 import { getAt, glCode, h, idOf, pathKey, type Path } from '../dom';
 import { fieldInfo, glName, sliderOf, type Slider } from '../fields';
-import { gestures, pointable, resetButton, row, type Form } from './form';
+import { gestures, messageLine, pointable, resetButton, row, type Form } from './form';
 
 const FALLBACK: Slider = { min: -10, max: 10, step: 0.01 };
 
@@ -77,11 +77,11 @@ function numberPair(form: Form, path: Path, boxLabel: string, sink: Sink): { sli
     box.value = String(next);
     commit(next, box);
   });
-  form.bind((scene: FilledScene) => {
+  form.bind((scene: FilledScene, external: boolean) => {
     const v = getAt(scene, path);
     if (typeof v !== 'number') return;
     showSlider(v);
-    if (document.activeElement === box && parse(box.value) === v) return;  // being typed: keep "0." as it is
+    if (!external && document.activeElement === box && parse(box.value) === v) return;  // being typed: "0." stays
     if (box.value !== String(v)) {
       box.value = String(v);
       sink.report(null);
@@ -106,22 +106,21 @@ export function numberControl(form: Form, path: Path): HTMLElement {
 export function vectorControl(form: Form, path: Path, names: readonly string[]): HTMLElement {
   const info = fieldInfo(path);
   const name = glName(path);
-  const reset = resetButton(form, path, name);
+  const reports: ((err: SceneError | null) => void)[] = [];
+  const reset = resetButton(form, path, name, (err) => { reports[0]?.(err); });  // shown under the first component
   const legend = h('legend', {}, glCode(name), info !== null ? h('span', { class: 'what' }, info.label) : null, reset);
   const group = h('fieldset', { class: 'vector', 'data-field': pathKey(path) }, legend);
   pointable(form.editor, group, path);
   names.forEach((component, n) => {
     const at = [...path, n];
-    const msg = h('p', { class: 'msg', id: idOf(at, 'msg'), role: 'alert', hidden: true });
     const sink: Sink = { report: () => undefined };
     const { slider, box } = numberPair(form, at, `${name} ${component}`, sink);
     const line = h('div', { class: 'ctl number component', 'data-field': pathKey(at) },
-      h('label', { class: 'name', for: box.id }, component), slider, box, msg);
-    sink.report = (err) => {
-      line.classList.toggle('invalid', err !== null);
-      msg.hidden = err === null;
-      msg.textContent = err === null ? '' : err.message;
-    };
+      h('label', { class: 'name', for: box.id }, component), slider, box);
+    const message = messageLine(at, line);
+    line.append(message.el);
+    sink.report = message.report;
+    reports.push(message.report);
     group.append(line);
   });
   return group;

@@ -14,10 +14,12 @@ const XYZ = ['x', 'y', 'z'] as const;
 
 export function cameraPanel(form: Form, scene: FilledScene): HTMLElement {
   const editor = form.editor;
-  const projection = selectControl(form, ['camera', 'projection'], ['perspective', 'ortho'], (picked) => {
-    const now = editor.scene().camera;
-    const keep = { eye: now.eye, center: now.center, up: now.up, projection: picked };
-    editor.set(['camera'], fillModel(picked === 'ortho' ? 'OrthoCamera' : 'PerspectiveCamera', keep), null);
+  const projection = selectControl(form, ['camera', 'projection'], ['perspective', 'ortho'], {
+    onPick: (picked) => {
+      const now = editor.scene().camera;
+      const keep = { eye: now.eye, center: now.center, up: now.up, projection: picked };
+      editor.set(['camera'], fillModel(picked === 'ortho' ? 'OrthoCamera' : 'PerspectiveCamera', keep), null);
+    },
   });
   const lens = scene.camera.projection === 'ortho'
     ? (['left', 'right', 'bottom', 'top', 'near', 'far'] as const).map((k) => numberControl(form, ['camera', k]))
@@ -27,7 +29,7 @@ export function cameraPanel(form: Form, scene: FilledScene): HTMLElement {
     h('output', { 'data-path': 'format' }, scene.format));
   pointable(editor, format, ['format']);
   return h('section', { class: 'section camera', 'aria-labelledby': 'h-camera', 'data-section': 'camera' },
-    h('h2', { id: 'h-camera' }, 'Camera and image'),
+    h('h2', { id: 'h-camera', tabindex: -1 }, 'Camera and image'),
     h('fieldset', { class: 'group' }, h('legend', {}, 'gluLookAt: where the viewer is'),
       vectorControl(form, ['camera', 'eye'], XYZ),
       vectorControl(form, ['camera', 'center'], XYZ),

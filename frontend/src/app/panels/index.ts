@@ -28,18 +28,24 @@ export function structureKey(scene: FilledScene, editor: Editor): string {
   });
 }
 
+/**
+ * What has the focus, so that it can have it again after a rebuild: an element's `data-key`
+ * (buttons and menus of no scene path), else its path, role, type and value (a radio button).
+ */
 interface Focus {
-  path: string;
+  key: string | null;
+  path: string | null;
   role: string | null;
   type: string | null;
+  value: string | null;
   selection: [number, number] | null;
+  /** the section it was in: its heading takes the focus when the element itself is gone */
+  section: string | null;
 }
 
 function focusIn(root: HTMLElement): Focus | null {
   const el = document.activeElement;
   if (!(el instanceof HTMLElement) || !root.contains(el)) return null;
-  const path = el.dataset.path;
-  if (path === undefined) return null;
   const input = el instanceof HTMLInputElement || el instanceof HTMLTextAreaElement ? el : null;
   let selection: [number, number] | null = null;
   try {
@@ -47,37 +53,59 @@ function focusIn(root: HTMLElement): Focus | null {
   } catch {
     // number inputs have no selection
   }
-  return { path, role: el.dataset.role ?? null, type: el.getAttribute('type'), selection };
+  return {
+    key: el.dataset.key ?? null, path: el.dataset.path ?? null, role: el.dataset.role ?? null,
+    type: el.getAttribute('type'), value: el.getAttribute('type') === 'radio' ? (el as HTMLInputElement).value : null,
+    selection, section: el.closest<HTMLElement>('[data-section]')?.dataset.section ?? null,
+  };
+}
+
+function findFocus(root: HTMLElement, focus: Focus): HTMLElement | null {
+  if (focus.key !== null) return root.querySelector<HTMLElement>(`[data-key="${CSS.escape(focus.key)}"]`);
+  if (focus.path === null) return null;
+  for (const el of root.querySelectorAll<HTMLElement>(`[data-path="${CSS.escape(focus.path)}"]`)) {
+    if ((el.dataset.role ?? null) !== focus.role || el.getAttribute('type') !== focus.type) continue;
+    if (focus.value !== null && (el as HTMLInputElement).value !== focus.value) continue;
+    return el;
+  }
+  return null;
 }
 
 function restoreFocus(root: HTMLElement, focus: Focus): void {
-  const candidates = root.querySelectorAll<HTMLElement>(`[data-path="${CSS.escape(focus.path)}"]`);
-  for (const el of candidates) {
-    if ((el.dataset.role ?? null) !== focus.role || el.getAttribute('type') !== focus.type) continue;
+  const el = findFocus(root, focus);
+  if (el !== null && !(el as HTMLButtonElement).disabled) {
     el.focus({ preventScroll: true });
     if (focus.selection !== null && (el instanceof HTMLInputElement || el instanceof HTMLTextAreaElement)) {
       try { el.setSelectionRange(...focus.selection); } catch { /* not a text field */ }
     }
     return;
   }
+  // gone (a light removed, a button now disabled): the heading of its section, never the page itself
+  const heading = root.querySelector<HTMLElement>(`[data-section="${focus.section ?? 'lights'}"] h2`);
+  heading?.focus({ preventScroll: true });
 }
 
 export class Panels {
   private form: Form | null = null;
   private key = '';
+  private selectedLight = -1;
 
   constructor(private readonly root: HTMLElement, private readonly editor: Editor,
     private readonly catalog: MeshCatalog) {}
 
-  /** Show `scene`: rebuilt when its structure (or the selection) changed, else updated in place. */
-  show(scene: FilledScene, rebuild = false): void {
+  /**
+   * Show `scene`: rebuilt when its structure (or the selection) changed, else updated in place.
+   * `external`: the change did not come from a control (see controls/form.ts `Show`).
+   */
+  show(scene: FilledScene, external: boolean): void {
     const key = structureKey(scene, this.editor);
-    if (!rebuild && this.form !== null && key === this.key) {
-      this.form.sync(scene);
+    if (this.form !== null && key === this.key) {
+      this.form.sync(scene, external);
       return;
     }
     const focus = focusIn(this.root);
-    const scroll = this.root.scrollTop;
+    const scroller = this.root.parentElement;
+    const scroll = scroller?.scrollTop ?? 0;
     const form = new Form(this.editor);
     this.root.replaceChildren(
       lightsPanel(form, scene),
@@ -87,7 +115,12 @@ export class Panels {
       cameraPanel(form, scene));
     this.form = form;
     this.key = key;
-    this.root.scrollTop = scroll;
+    if (scroller !== null) scroller.scrollTop = scroll;
     if (focus !== null) restoreFocus(this.root, focus);
+    if (this.editor.view.light !== this.selectedLight) {
+      // a newly selected light's card opens where the old one closed: keep it in view (below a sticky image too)
+      if (this.selectedLight !== -1) this.root.querySelector('article.light-card.selected')?.scrollIntoView({ block: 'nearest' });
+      this.selectedLight = this.editor.view.light;
+    }
   }
 }

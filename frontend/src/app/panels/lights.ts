@@ -9,9 +9,9 @@ import { inverseOrIdentity, lightFrameMatrix, transformDirection, transformPoint
 import { button, glCode, h, idOf } from '../dom';
 import { FRAMES } from '../fields';
 import { lightName } from '../gl-call';
-import { boolControl, selectControl } from '../controls/choice';
+import { boolControl, radioControl, selectControl } from '../controls/choice';
 import { rgbaControl, swatch } from '../controls/color';
-import { pointable, type Form } from '../controls/form';
+import type { Form } from '../controls/form';
 import { numberControl, vectorControl } from '../controls/number';
 import { transformEditor } from './transform';
 
@@ -67,52 +67,50 @@ function describeLight(light: FilledLight): string {
 /** The point / directional / spot switch of GL_LIGHTi. */
 function kindSwitch(form: Form, i: number): HTMLElement {
   const editor = form.editor;
-  const path = ['lights', i];
-  const group = idOf(path, 'kind');
-  const inputs = (Object.keys(KIND_LABELS) as LightKind[]).map((kind) => h('input', {
-    type: 'radio', name: group, value: kind, id: `${group}-${kind}`, 'data-path': `lights.${i}.kind`,
-  }));
-  const el = h('span', { class: 'segments kind', role: 'radiogroup', 'aria-label': `${lightName(i)}: kind of light` },
-    ...inputs.map((input) => {
-      const k = input.value as LightKind;
-      return h('label', { for: input.id, title: `${KIND_LABELS[k].name}: ${KIND_LABELS[k].sets}` }, input,
-        h('span', {}, KIND_LABELS[k].name));
-    }));
-  inputs.forEach((input) => {
-    input.addEventListener('change', () => {
-      if (!input.checked) return;
+  const kinds = Object.keys(KIND_LABELS) as LightKind[];
+  return radioControl(form, ['lights', i, 'kind'], kinds, {
+    bare: true,
+    label: `${lightName(i)}: kind of light`,
+    labels: kinds.map((k) => KIND_LABELS[k].name),
+    titles: kinds.map((k) => `${KIND_LABELS[k].name}: ${KIND_LABELS[k].sets}`),
+    current: (scene) => { const light = scene.lights[i]; return light === undefined ? undefined : lightKind(light); },
+    pointAt: ['lights', i, 'position'],
+    onPick: (kind) => {
       const scene = editor.scene();
       const light = scene.lights[i];
-      if (light !== undefined) editor.set(path, withKind(light, input.value as LightKind, scene), null);
-    });
+      if (light !== undefined) editor.set(['lights', i], withKind(light, kind as LightKind, scene), null);
+    },
   });
-  form.bind((scene) => {
-    const light = scene.lights[i];
-    if (light === undefined) return;
-    const kind = lightKind(light);
-    for (const input of inputs) input.checked = input.value === kind;
-  });
-  pointable(editor, el, ['lights', i, 'position']);
-  return el;
 }
 
 /** The frame menu of a card: moving a light out of the model frame drops its transform. */
 function frameMenu(form: Form, i: number): HTMLElement {
   const editor = form.editor;
-  return selectControl(form, ['lights', i, 'frame'], Object.keys(FRAMES), (picked) => {
-    const light = editor.scene().lights[i];
-    if (light === undefined) return;
-    editor.set(['lights', i], { ...light, frame: picked as FilledLight['frame'],
-      transform: picked === 'model' ? light.transform : [] }, null);
-  }, { 'aria-label': `${lightName(i)}: the frame glLightfv(GL_POSITION) is called in` });
+  return selectControl(form, ['lights', i, 'frame'], Object.keys(FRAMES), {
+    onPick: (picked) => {
+      const light = editor.scene().lights[i];
+      if (light === undefined) return;
+      editor.set(['lights', i], { ...light, frame: picked as FilledLight['frame'],
+        transform: picked === 'model' ? light.transform : [] }, null);
+    },
+    attrs: { 'aria-label': `${lightName(i)}: the frame glLightfv(GL_POSITION) is called in` },
+  });
 }
 
-/** Shown only for some kinds (the cone for a spot, attenuation for a positional light). */
+/**
+ * Shown only for some kinds (the cone for a spot, attenuation for a positional light); what has
+ * the focus stays until the focus leaves it (typing 180 into GL_SPOT_CUTOFF makes a point light,
+ * and the box being typed in must not vanish).
+ */
 function onlyFor(form: Form, i: number, kinds: readonly LightKind[], el: HTMLElement): HTMLElement {
-  form.bind((scene) => {
-    const light = scene.lights[i];
-    el.hidden = light === undefined || !kinds.includes(lightKind(light));
-  });
+  const show = (): void => {
+    const light = form.editor.scene().lights[i];
+    const wanted = light !== undefined && kinds.includes(lightKind(light));
+    if (!wanted && el.contains(document.activeElement)) return;
+    el.hidden = !wanted;
+  };
+  form.bind(show);
+  el.addEventListener('focusout', () => { setTimeout(show, 0); });
   return el;
 }
 
@@ -148,13 +146,13 @@ function cardTools(form: Form, scene: FilledScene, i: number): HTMLElement {
   const later = i < scene.lights.length - 1 ? ': the lights after it move up one number' : '';
   return h('span', { class: 'card-tools' },
     button('↺', () => { editor.set(['lights', i], defaultLight(i), null); }, {
-      'data-role': 'reset-light', title: `Reset ${lightName(i)}: every glLight parameter back to OpenGL's defaults`,
+      'data-role': 'reset-light', 'data-key': `reset-light-${i}`, title: `Reset ${lightName(i)}: every glLight parameter back to OpenGL's defaults`,
       'aria-label': `Reset ${lightName(i)} to OpenGL's defaults` }),
     button('✕', () => {
       const lights = editor.scene().lights.filter((_, n) => n !== i);
-      editor.set(['lights'], lights, null);
-      editor.select({ light: Math.max(0, Math.min(i, lights.length - 1)) });
-    }, { 'data-role': 'remove-light', title: `Remove ${lightName(i)}${later}`, 'aria-label': `Remove ${lightName(i)}` }));
+      editor.set(['lights'], lights, null, { light: Math.max(0, Math.min(i, lights.length - 1)) });
+    }, { 'data-role': 'remove-light', 'data-key': `remove-light-${i}`, title: `Remove ${lightName(i)}${later}`,
+      'aria-label': `Remove ${lightName(i)}` }));
 }
 
 function lightCard(form: Form, scene: FilledScene, i: number): HTMLElement {
@@ -162,13 +160,14 @@ function lightCard(form: Form, scene: FilledScene, i: number): HTMLElement {
   const selected = editor.view.light === i;
   const summary = h('span', { class: 'summary' });
   const choose = button(h('span', {}, glCode(lightName(i))), () => { editor.select({ light: i }); }, {
-    class: 'choose', 'aria-expanded': selected ? 'true' : 'false', 'aria-controls': idOf(['lights', i], 'body'),
-    'data-role': 'select-light', 'data-light': i,
+    class: 'choose', 'aria-expanded': selected ? 'true' : 'false',
+    'aria-controls': selected ? idOf(['lights', i], 'body') : undefined,
+    'data-role': 'select-light', 'data-light': i, 'data-key': `select-light-${i}`,
   });
   const card = h('article', { class: `light-card${selected ? ' selected' : ''}`, 'data-light': i,
     'aria-label': lightName(i) },
   h('div', { class: 'card-head' },
-    boolControl(form, ['lights', i, 'enabled'], 'on'),
+    boolControl(form, ['lights', i, 'enabled'], { text: 'on' }),
     choose, summary, selected ? cardTools(form, scene, i) : null),
   h('div', { class: 'card-line' },
     kindSwitch(form, i),
@@ -200,11 +199,10 @@ export function lightsPanel(form: Form, scene: FilledScene): HTMLElement {
   const editor = form.editor;
   const n = scene.lights.length;
   const add = button(n < MAX_LIGHTS ? `+ Add ${lightName(n)}` : 'All 8 lights are in use', () => {
-    editor.set(['lights'], [...editor.scene().lights, newLight(n)], null);
-    editor.select({ light: n });
-  }, { disabled: n >= MAX_LIGHTS, 'data-role': 'add-light' });
+    editor.set(['lights'], [...editor.scene().lights, newLight(n)], null, { light: n });
+  }, { disabled: n >= MAX_LIGHTS, 'data-role': 'add-light', 'data-key': 'add-light' });
   return h('section', { class: 'section lights', 'aria-labelledby': 'h-lights', 'data-section': 'lights' },
-    h('h2', { id: 'h-lights' }, 'Lights', h('span', { class: 'count' }, `${n} of ${MAX_LIGHTS}`)),
+    h('h2', { id: 'h-lights', tabindex: -1 }, 'Lights', h('span', { class: 'count' }, `${n} of ${MAX_LIGHTS}`)),
     n === 0 ? h('p', { class: 'hint' }, 'No lights: with GL_LIGHTING on, only emission and the global ambient remain.') : null,
     ...scene.lights.map((_, i) => lightCard(form, scene, i)),
     h('div', { class: 'add' }, add));

@@ -5,9 +5,10 @@
  * GL_LIGHT_MODEL_TWO_SIDE.
  */
 import { fillModel, type FilledMaterial, type FilledScene } from '../../scene';
-import { button, getAt, glCode, h, idOf, pathKey } from '../dom';
+import { button, getAt, glCode, h } from '../dom';
 import { rgbaControl } from '../controls/color';
-import { pointable, type Form } from '../controls/form';
+import type { Form } from '../controls/form';
+import { boolControl } from '../controls/choice';
 import { numberControl } from '../controls/number';
 
 const COLORS = ['ambient', 'diffuse', 'specular', 'emission'] as const;
@@ -28,13 +29,15 @@ function tabs(form: Form): HTMLElement {
   const side = editor.view.side;
   const tab = (which: 'front' | 'back', label: string, gl: string): HTMLButtonElement => {
     const b = button(h('span', {}, `${label} `, glCode(gl)), () => { editor.select({ side: which }); }, {
-      role: 'tab', id: `material-tab-${which}`, 'aria-selected': side === which ? 'true' : 'false',
+      role: 'tab', id: `material-tab-${which}`, 'data-key': `material-tab-${which}`, 'aria-selected': side === which ? 'true' : 'false',
       'aria-controls': 'material-panel', tabindex: side === which ? 0 : -1, 'data-side': which,
     });
     b.addEventListener('keydown', (event) => {
       if (event.key === 'ArrowRight' || event.key === 'ArrowLeft') {
         event.preventDefault();
-        editor.select({ side: which === 'front' ? 'back' : 'front' });
+        const other = which === 'front' ? 'back' : 'front';
+        editor.select({ side: other });
+        document.querySelector<HTMLElement>(`[data-key="material-tab-${other}"]`)?.focus();  // the tab pattern: focus follows
       }
     });
     return b;
@@ -59,31 +62,19 @@ function backTab(form: Form, scene: FilledScene, k: number): HTMLElement[] {
     'Back faces show GL_BACK only with two-sided lighting: ',
     button('turn GL_LIGHT_MODEL_TWO_SIDE on', () => { editor.set(['light_model', 'two_side'], true, null); }));
   form.bind((s) => { twoSide.hidden = s.light_model.two_side; });
-  const own = h('input', { type: 'checkbox', 'data-path': pathKey([...path, 'back']), id: idOf([...path, 'back'], 'check') });
-  own.addEventListener('change', () => {
-    editor.set([...path, 'back'], own.checked ? fillModel('MaterialBack', {}) : null, null);
+  const own = boolControl(form, [...path, 'back'], {
+    gl: 'GL_BACK', text: 'values of its own (off: back = front)',
+    value: (on) => (on ? fillModel('MaterialBack', {}) : null), ticked: (v) => v !== null,
   });
-  form.bind((s) => { own.checked = getAt(s, [...path, 'back']) !== null; });
-  const ownRow = h('div', { class: 'ctl bool', 'data-field': pathKey([...path, 'back']) }, own,
-    h('label', { class: 'name', for: own.id }, glCode('GL_BACK'),
-      h('span', { class: 'what' }, 'values of its own (off: back = front)')));
-  pointable(editor, ownRow, [...path, 'back']);
-  const out: HTMLElement[] = [twoSide, ownRow];
+  const out: HTMLElement[] = [twoSide, own];
   const back = material.back;
   if (back === null) return out;
   for (const field of BACK_FIELDS) {
     const at = [...path, 'back', field];
-    const override = h('input', { type: 'checkbox', 'data-path': pathKey(at), 'data-role': 'override',
-      id: idOf(at, 'override') });
-    override.addEventListener('change', () => {
-      editor.set(at, override.checked ? getAt(editor.scene(), [...path, field]) : null, null);
-    });
-    form.bind((s) => { override.checked = getAt(s, at) !== null && getAt(s, at) !== undefined; });
-    const line = h('div', { class: 'ctl bool override', 'data-field': `${pathKey(at)}.override` }, override,
-      h('label', { class: 'name', for: override.id }, glCode(GL[field]),
-        h('span', { class: 'what' }, back[field] === null ? 'same as the front' : 'of its own')));
-    pointable(editor, line, at);
-    out.push(line);
+    out.push(boolControl(form, at, {
+      gl: GL[field], text: back[field] === null ? 'same as the front' : 'of its own', role: 'override',
+      value: (on) => (on ? getAt(editor.scene(), [...path, field]) : null), ticked: (v) => v !== null && v !== undefined,
+    }));
     if (back[field] !== null) out.push(field === 'shininess' ? numberControl(form, at) : rgbaControl(form, at));
   }
   return out;
@@ -92,13 +83,13 @@ function backTab(form: Form, scene: FilledScene, k: number): HTMLElement[] {
 export function materialPanel(form: Form, scene: FilledScene): HTMLElement {
   const editor = form.editor;
   const k = editor.view.object;
-  const heading = h('h2', { id: 'h-material' }, 'Material');
+  const heading = h('h2', { id: 'h-material', tabindex: -1 }, 'Material');
   if (scene.objects.length === 0) {
     return h('section', { class: 'section material', 'aria-labelledby': 'h-material', 'data-section': 'material' },
       heading, h('p', { class: 'hint' }, 'No objects yet: add one under Objects.'));
   }
   const picker = h('select', { id: 'material-object', 'aria-label': 'the object whose material is shown',
-    'data-role': 'select-object' },
+    'data-role': 'select-object', 'data-key': 'material-object' },
   ...scene.objects.map((_, n) => h('option', { value: n, selected: n === k }, `objects[${n}]: ${objectTitle(scene, n)}`)));
   picker.addEventListener('change', () => { editor.select({ object: Number(picker.value) }); });
   form.bind((s) => {
@@ -114,7 +105,7 @@ export function materialPanel(form: Form, scene: FilledScene): HTMLElement {
   ...(side === 'front' ? frontTab(form, k) : backTab(form, scene, k)),
   h('div', { class: 'add' }, button(`Reset the material of objects[${k}]`, () => {
     editor.set(['objects', k, 'material'], fillModel('Material', {}), null);
-  }, { 'data-role': 'reset-material', title: 'Every glMaterial parameter back to OpenGL\'s defaults' })));
+  }, { 'data-role': 'reset-material', 'data-key': 'reset-material', title: 'Every glMaterial parameter back to OpenGL\'s defaults' })));
   return h('section', { class: 'section material', 'aria-labelledby': 'h-material', 'data-section': 'material' },
     h('div', { class: 'section-head' }, heading, picker),
     tabs(form), panel);

@@ -4,12 +4,13 @@
  * glColor, mesh (a primitive with its tessellation, a shipped or uploaded mesh file, or typed
  * triangles) and transform follow.
  */
-import { fillModel, type FilledScene, type MeshSpec } from '../../scene';
-import { button, getAt, h, idOf, pathKey, type Path } from '../dom';
-import { jsonControl, selectControl, textControl } from '../controls/choice';
+import { fillModel, formatPath, SceneError, type FilledScene, type InlineMesh, type MeshSpec } from '../../scene';
+import { button, getAt, glCode, h, idOf, moved, pathKey, type Path } from '../dom';
+import { boolControl, selectControl, textControl } from '../controls/choice';
 import { rgbaControl } from '../controls/color';
-import { pointable, type Form } from '../controls/form';
+import { messageLine, pointable, type Editor, type Form } from '../controls/form';
 import { numberControl } from '../controls/number';
+import { fieldInfo } from '../fields';
 import { objectTitle } from './material';
 import { transformEditor } from './transform';
 
@@ -31,6 +32,7 @@ const PARAMETERS: Record<string, readonly string[]> = {
   sphere: ['radius', 'slices', 'stacks'], cube: ['size'], plane: ['width', 'depth', 'nx', 'nz'],
   torus: ['major_radius', 'minor_radius', 'sides', 'rings'],
 };
+const ARRAYS = ['positions', 'normals', 'indices', 'colors'] as const;
 export const MESH_FILE_TYPES = '.obj,.stl,.ply,.off,.glb';
 
 export function meshKindOf(mesh: MeshSpec): MeshKind {
@@ -47,10 +49,20 @@ export function freshMesh(kind: MeshKind): MeshSpec {
   return fillModel(MESH_MODELS[kind] as string, { primitive: kind }) as MeshSpec;
 }
 
-/** The upload button of a mesh file: picks a file, uploads it, then `use`s its id. */
-export function uploadButton(catalog: MeshCatalog, label: string, use: (id: string) => void, status: HTMLElement): HTMLElement {
+/** Add an object drawing `mesh` at the end of the draw order, and select it. */
+export function addObject(editor: Editor, mesh: MeshSpec, name: string): SceneError | null {
+  const objects = editor.scene().objects;
+  return editor.set(['objects'], [...objects, fillModel('SceneObject', { name, mesh })], null, { object: objects.length });
+}
+
+/**
+ * The upload button of a mesh file: picks a file, uploads it, then `use`s its id; `use` returns
+ * the error of using it (null: used), which the status line shows as the service's would be.
+ */
+export function uploadButton(catalog: MeshCatalog, label: string, key: string,
+  use: (id: string) => SceneError | string | null, status: HTMLElement): HTMLElement {
   const input = h('input', { type: 'file', accept: MESH_FILE_TYPES, hidden: true, 'data-role': 'mesh-file' });
-  const b = button(label, () => { input.click(); }, { 'data-role': 'upload-mesh' });
+  const b = button(label, () => { input.click(); }, { 'data-role': 'upload-mesh', 'data-key': key });
   input.addEventListener('change', () => {
     const file = input.files?.[0];
     input.value = '';
@@ -59,8 +71,13 @@ export function uploadButton(catalog: MeshCatalog, label: string, use: (id: stri
     status.classList.remove('bad');
     b.disabled = true;
     catalog.upload(file).then((info) => {
-      status.textContent = `${file.name}: ${info.triangle_count.toLocaleString('en')} triangles, uploaded.`;
-      use(info.id);
+      const refused = use(info.id);
+      if (refused === null) {
+        status.textContent = `${file.name}: ${info.triangle_count.toLocaleString('en')} triangles, uploaded.`;
+      } else {
+        status.textContent = `${file.name} was uploaded but not used: ${typeof refused === 'string' ? refused : refused.message}`;
+        status.classList.add('bad');
+      }
     }, (err: unknown) => {
       status.textContent = `${file.name} was not uploaded: ${err instanceof Error ? err.message : String(err)}`;
       status.classList.add('bad');
@@ -69,16 +86,100 @@ export function uploadButton(catalog: MeshCatalog, label: string, use: (id: stri
   return h('span', { class: 'upload' }, b, input);
 }
 
+/**
+ * Typed triangles: the four arrays as JSON, behind a disclosure (a large mesh takes a while to
+ * write out, so it is written only when opened). A change of any box applies all four together,
+ * so that a vertex can be added to positions and normals alike; an error is shown under the box
+ * it is about, and the boxes keep what was typed until it is valid.
+ */
+function inlineMeshEditor(form: Form, path: Path): HTMLElement {
+  const editor = form.editor;
+  const mesh = form.get(path) as InlineMesh;
+  const boxes = ARRAYS.map((field) => {
+    const at = [...path, field];
+    const info = fieldInfo(at);
+    const input = h('textarea', { 'data-path': pathKey(at), id: idOf(at, 'json'), rows: 3, spellcheck: 'false',
+      class: 'json-array', 'aria-describedby': idOf(at, 'msg') });
+    const line = h('div', { class: 'ctl json', 'data-field': pathKey(at) },
+      h('label', { class: 'name', for: input.id }, glCode(info?.gl ?? field), h('span', { class: 'what' }, info?.label ?? '')),
+      input);
+    const message = messageLine(at, line);
+    line.append(message.el);
+    pointable(editor, line, at);
+    return { field, at, input, line, report: message.report };
+  });
+  const details = h('details', { class: 'inline-arrays' },
+    h('summary', {}, `Edit the arrays (${mesh.positions.length.toLocaleString('en')} vertices, `
+      + `${mesh.indices.length.toLocaleString('en')} triangles${mesh.colors !== null ? ', with colors' : ''})`),
+    ...boxes.map((b) => b.line));
+  /** typed into since the arrays were last written out */
+  const dirty = new Set<string>();
+  /** Write the arrays out (while open); `keepTyped`: leave alone a box typed into since. */
+  const write = (scene: FilledScene, keepTyped: boolean): void => {
+    if (!details.open) return;
+    const m = getAt(scene, path) as InlineMesh | undefined;
+    if (m === undefined || !('positions' in m)) return;
+    for (const b of boxes) {
+      if (keepTyped && dirty.has(b.field)) continue;
+      const v = m[b.field];
+      b.input.value = v === null ? '' : JSON.stringify(v);
+      if (!keepTyped) b.report(null);  // opening the box does not take back a message about what is typed
+      dirty.delete(b.field);
+    }
+  };
+  for (const b of boxes) b.input.addEventListener('input', () => { dirty.add(b.field); });
+  details.addEventListener('toggle', () => { write(editor.scene(), true); });  // (the event comes late: after typing, maybe)
+  const apply = (): void => {
+    // a box not typed into holds what the scene has (it may not even be written out yet)
+    const now = getAt(editor.scene(), path) as InlineMesh;
+    const next: Record<string, unknown> = {};
+    for (const b of boxes) {
+      const text = b.input.value.trim();
+      if (!dirty.has(b.field)) {
+        next[b.field] = now[b.field];
+        continue;
+      }
+      if (text === '' && b.field === 'colors') {
+        next[b.field] = null;
+        continue;
+      }
+      try {
+        next[b.field] = JSON.parse(text) as unknown;
+      } catch (err) {
+        for (const other of boxes) other.report(null);
+        b.report(new SceneError(formatPath(b.at), `not valid JSON (${err instanceof Error ? err.message : String(err)})`));
+        return;
+      }
+    }
+    const err = editor.set(path, next, null);
+    for (const b of boxes) {
+      const mine = err !== null && (err.path === formatPath(b.at) || err.path.startsWith(`${formatPath(b.at)}[`));
+      b.report(mine ? err : null);
+    }
+    if (err !== null && !boxes.some((b) => b.line.classList.contains('invalid'))) boxes[0]?.report(err);
+  };
+  for (const b of boxes) b.input.addEventListener('change', apply);
+  let shown: unknown = null;
+  form.bind((scene, external) => {
+    const m = getAt(scene, path);
+    if (m === shown) return;
+    shown = m;
+    if (external || !boxes.some((b) => b.input === document.activeElement)) write(scene, false);
+  });
+  return details;
+}
+
 function meshEditor(form: Form, scene: FilledScene, k: number, catalog: MeshCatalog): HTMLElement {
   const editor = form.editor;
   const path: Path = ['objects', k, 'mesh'];
   const mesh = scene.objects[k]?.mesh as MeshSpec;
   const kind = meshKindOf(mesh);
-  const kindRow = selectControl(form, [...path, 'primitive'], MESH_KINDS, (picked) => {
-    editor.set(path, freshMesh(picked as MeshKind), null);
-  }, { 'data-role': 'kind', 'data-path': pathKey(path) });
+  const kindRow = selectControl(form, [...path, 'primitive'], MESH_KINDS, {
+    labels: MESH_KINDS.map((kk) => MESH_KIND_NAMES[kk]),
+    onPick: (picked) => { editor.set(path, freshMesh(picked as MeshKind), null); },
+    attrs: { 'data-role': 'kind', 'data-path': pathKey(path) },
+  });
   const select = kindRow.querySelector('select') as HTMLSelectElement;
-  MESH_KINDS.forEach((kk, n) => { (select.options[n] as HTMLOptionElement).textContent = MESH_KIND_NAMES[kk]; });
   form.bind((s) => { const m = getAt(s, path) as MeshSpec | undefined; if (m !== undefined) select.value = meshKindOf(m); });
   const box = h('fieldset', { class: 'group mesh' }, h('legend', {}, 'Mesh'), kindRow);
   if (kind in PARAMETERS) {
@@ -87,20 +188,17 @@ function meshEditor(form: Form, scene: FilledScene, k: number, catalog: MeshCata
     const name = 'asset' in mesh ? mesh.asset : '';
     const choices = catalog.choices();
     if (!choices.some((c) => c.name === name)) choices.push({ name, label: name });
-    const assetRow = selectControl(form, [...path, 'asset'], choices.map((c) => c.name));
-    const assetSelect = assetRow.querySelector('select') as HTMLSelectElement;
-    choices.forEach((c, n) => { (assetSelect.options[n] as HTMLOptionElement).textContent = c.label; });
     const status = h('p', { class: 'hint upload-status', role: 'status' });
-    box.append(assetRow, h('div', { class: 'add' },
-      uploadButton(catalog, 'Upload a mesh file (OBJ, STL, PLY, OFF, GLB)…', (id) => {
-        editor.set([...path, 'asset'], id, null);
+    box.append(
+      selectControl(form, [...path, 'asset'], choices.map((c) => c.name), { labels: choices.map((c) => c.label) }),
+      h('div', { class: 'add' }, uploadButton(catalog, 'Upload a mesh file (OBJ, STL, PLY, OFF, GLB)…', `upload-${k}`, (id) => {
+        // the object may have moved, or changed its mesh, while the file was on its way
+        const at = editor.scene().objects.findIndex((o) => o.mesh === mesh);
+        if (at < 0) return 'its object changed while it was uploading: pick it from the menu above';
+        return editor.set(['objects', at, 'mesh', 'asset'], id, null, { object: at });
       }, status)), status);
   } else {
-    box.append(
-      jsonControl(form, [...path, 'positions'], false),
-      jsonControl(form, [...path, 'normals'], false),
-      jsonControl(form, [...path, 'indices'], false),
-      jsonControl(form, [...path, 'colors'], true));
+    box.append(inlineMeshEditor(form, path));
   }
   return box;
 }
@@ -109,51 +207,41 @@ function objectRow(form: Form, scene: FilledScene, k: number): HTMLElement {
   const editor = form.editor;
   const n = scene.objects.length;
   const selected = editor.view.object === k;
-  const visible = h('input', { type: 'checkbox', 'data-path': pathKey(['objects', k, 'visible']),
-    'aria-label': `draw objects[${k}]`, id: idOf(['objects', k, 'visible'], 'check') });
-  visible.addEventListener('change', () => { editor.set(['objects', k, 'visible'], visible.checked, null); });
   const title = h('span', {});
-  form.bind((s) => {
-    visible.checked = s.objects[k]?.visible === true;
-    title.textContent = `objects[${k}]: ${objectTitle(s, k)}`;
-  });
+  form.bind((s) => { title.textContent = `objects[${k}]: ${objectTitle(s, k)}`; });
   const move = (to: number): void => {
-    const objects = [...editor.scene().objects];
-    const [moved] = objects.splice(k, 1);
-    if (moved === undefined) return;
-    objects.splice(to, 0, moved);
-    editor.set(['objects'], objects, null);
-    editor.select({ object: to });
+    const sel = editor.view.object;
+    const follow = sel === k ? to : sel === to ? k : sel;  // the selection stays on the object it was on
+    editor.set(['objects'], moved(editor.scene().objects, k, to), null, { object: follow });
   };
+  const visible = boolControl(form, ['objects', k, 'visible'], { text: '' });
+  visible.classList.add('compact');
   const li = h('li', { class: `object-row${selected ? ' selected' : ''}`, 'data-object': k },
     visible,
     button(title, () => { editor.select({ object: k }); }, { class: 'choose', 'data-role': 'select-object', 'data-object': k,
-      'aria-pressed': selected ? 'true' : 'false' }),
+      'aria-pressed': selected ? 'true' : 'false', 'data-key': `select-object-${k}` }),
     h('span', { class: 'op-tools' },
-      button('↑', () => { move(k - 1); }, { disabled: k === 0, 'aria-label': `draw objects[${k}] earlier`, title: 'draw earlier' }),
-      button('↓', () => { move(k + 1); }, { disabled: k === n - 1, 'aria-label': `draw objects[${k}] later`, title: 'draw later' }),
+      button('↑', () => { move(k - 1); }, { disabled: k === 0, 'aria-label': `draw objects[${k}] earlier`, title: 'draw earlier',
+        'data-key': `object-${k}-up` }),
+      button('↓', () => { move(k + 1); }, { disabled: k === n - 1, 'aria-label': `draw objects[${k}] later`, title: 'draw later',
+        'data-key': `object-${k}-down` }),
       button('✕', () => {
-        editor.set(['objects'], editor.scene().objects.filter((_, i) => i !== k), null);
-        editor.select({ object: Math.max(0, Math.min(k, n - 2)) });
-      }, { 'aria-label': `remove objects[${k}]`, title: 'remove' })));
-  pointable(editor, li, ['objects', k, 'visible']);
+        const sel = editor.view.object;
+        const follow = sel > k ? sel - 1 : sel === k ? Math.min(k, n - 2) : sel;
+        editor.set(['objects'], editor.scene().objects.filter((_, i) => i !== k), null, { object: Math.max(0, follow) });
+      }, { 'aria-label': `remove objects[${k}]`, title: 'remove', 'data-key': `object-${k}-remove` })));
   return li;
 }
 
 function addButtons(form: Form, catalog: MeshCatalog): HTMLElement {
   const editor = form.editor;
-  const add = (mesh: MeshSpec, name: string): void => {
-    const objects = editor.scene().objects;
-    editor.set(['objects'], [...objects, fillModel('SceneObject', { name, mesh })], null);
-    editor.select({ object: objects.length });
-  };
   const status = h('p', { class: 'hint upload-status', role: 'status' });
   return h('div', {},
     h('div', { class: 'add' },
       ...(['sphere', 'cube', 'plane', 'torus'] as const).map((kind) =>
-        button(`+ ${kind}`, () => { add(freshMesh(kind), kind); }, { 'data-role': `add-${kind}` })),
-      button('+ teapot', () => { add({ asset: 'teapot' }, 'teapot'); }, { 'data-role': 'add-teapot' }),
-      uploadButton(catalog, '+ from a mesh file…', (id) => { add({ asset: id }, 'uploaded mesh'); }, status)),
+        button(`+ ${kind}`, () => { addObject(editor, freshMesh(kind), kind); }, { 'data-role': `add-${kind}`, 'data-key': `add-${kind}` })),
+      button('+ teapot', () => { addObject(editor, { asset: 'teapot' }, 'teapot'); }, { 'data-role': 'add-teapot', 'data-key': 'add-teapot' }),
+      uploadButton(catalog, '+ from a mesh file…', 'add-upload', (id) => addObject(editor, { asset: id }, 'uploaded mesh'), status)),
     status);
 }
 
@@ -161,7 +249,7 @@ export function objectsPanel(form: Form, scene: FilledScene, catalog: MeshCatalo
   const k = form.editor.view.object;
   const obj = scene.objects[k];
   return h('section', { class: 'section objects', 'aria-labelledby': 'h-objects', 'data-section': 'objects' },
-    h('h2', { id: 'h-objects' }, 'Objects', h('span', { class: 'count' }, 'in draw order')),
+    h('h2', { id: 'h-objects', tabindex: -1 }, 'Objects', h('span', { class: 'count' }, 'in draw order')),
     scene.objects.length === 0 ? h('p', { class: 'hint' }, 'No objects: add one.')
       : h('ol', { class: 'object-list' }, ...scene.objects.map((_, n) => objectRow(form, scene, n))),
     addButtons(form, catalog),

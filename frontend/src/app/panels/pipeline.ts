@@ -4,26 +4,20 @@
  * GL_RESCALE_NORMAL, the lab's per-pixel lighting), glLightModel, and glColorMaterial.
  */
 import { fillModel, type FilledScene } from '../../scene';
-import { getAt, glCode, h, idOf, pathKey } from '../dom';
+import { h } from '../dom';
 import { boolControl, radioControl, selectControl } from '../controls/choice';
 import { rgbaControl } from '../controls/color';
-import { pointable, type Form } from '../controls/form';
+import type { Form } from '../controls/form';
 
 function group(title: string, ...children: (HTMLElement | null)[]): HTMLElement {
   return h('fieldset', { class: 'group' }, h('legend', {}, title), ...children);
 }
 
 function colorMaterial(form: Form, scene: FilledScene): HTMLElement {
-  const editor = form.editor;
-  const on = h('input', { type: 'checkbox', 'data-path': 'color_material', id: idOf(['color_material'], 'check') });
-  on.addEventListener('change', () => {
-    editor.set(['color_material'], on.checked ? fillModel('ColorMaterial', {}) : null, null);
+  const row = boolControl(form, ['color_material'], {
+    text: 'glColor stands in for a material color',
+    value: (on) => (on ? fillModel('ColorMaterial', {}) : null), ticked: (v) => v !== null,
   });
-  form.bind((s) => { on.checked = getAt(s, ['color_material']) !== null; });
-  const row = h('div', { class: 'ctl bool', 'data-field': pathKey(['color_material']) }, on,
-    h('label', { class: 'name', for: on.id }, glCode('GL_COLOR_MATERIAL'),
-      h('span', { class: 'what' }, 'glColor stands in for a material color')));
-  pointable(editor, row, ['color_material']);
   return group('glColorMaterial', row,
     ...(scene.color_material === null ? [] : [
       selectControl(form, ['color_material', 'face'], ['front', 'back', 'front_and_back']),
@@ -33,7 +27,7 @@ function colorMaterial(form: Form, scene: FilledScene): HTMLElement {
 
 export function pipelinePanel(form: Form, scene: FilledScene): HTMLElement {
   return h('section', { class: 'section pipeline', 'aria-labelledby': 'h-pipeline', 'data-section': 'pipeline' },
-    h('h2', { id: 'h-pipeline' }, 'Pipeline state'),
+    h('h2', { id: 'h-pipeline', tabindex: -1 }, 'Pipeline state'),
     group('Hidden surfaces and faces',
       boolControl(form, ['depth_test']),
       radioControl(form, ['shade_model'], ['smooth', 'flat']),

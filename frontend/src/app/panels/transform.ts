@@ -4,7 +4,7 @@
  * at the end. Used by objects and by lights in the `model` frame.
  */
 import type { TransformOp } from '../../scene';
-import { button, getAt, h, idOf, pathKey, type Path } from '../dom';
+import { button, getAt, h, idOf, moved, pathKey, type Path } from '../dom';
 import { transformCall } from '../fields';
 import { pointable, type Form } from '../controls/form';
 import { vectorControl } from '../controls/number';
@@ -37,18 +37,14 @@ export function transformEditor(form: Form, path: Path, title: string): HTMLElem
       'aria-label': `operation ${j + 1}` },
     ...KINDS.map((k) => h('option', { value: k, selected: k === kind }, CALLS[k])));
     select.addEventListener('change', () => { editor.set(at, FRESH[select.value as Kind](), null); });
-    const move = (to: number): void => {
-      const next = [...now()];
-      const [moved] = next.splice(j, 1);
-      if (moved === undefined) return;
-      next.splice(to, 0, moved);
-      editor.set(path, next, null);
-    };
+    const key = `${pathKey(at)}-`;
     const tools = h('span', { class: 'op-tools' },
-      button('↑', () => { move(j - 1); }, { disabled: j === 0, 'aria-label': `move ${CALLS[kind]} ${j + 1} earlier`, title: 'earlier' }),
-      button('↓', () => { move(j + 1); }, { disabled: j === ops.length - 1, 'aria-label': `move ${CALLS[kind]} ${j + 1} later`, title: 'later' }),
+      button('↑', () => { editor.set(path, moved(now(), j, j - 1), null); }, { disabled: j === 0,
+        'aria-label': `move ${CALLS[kind]} ${j + 1} earlier`, title: 'earlier', 'data-key': `${key}up` }),
+      button('↓', () => { editor.set(path, moved(now(), j, j + 1), null); }, { disabled: j === ops.length - 1,
+        'aria-label': `move ${CALLS[kind]} ${j + 1} later`, title: 'later', 'data-key': `${key}down` }),
       button('✕', () => { editor.set(path, now().filter((_, n) => n !== j), null); },
-        { 'aria-label': `remove ${CALLS[kind]} ${j + 1}`, title: 'remove' }));
+        { 'aria-label': `remove ${CALLS[kind]} ${j + 1}`, title: 'remove', 'data-key': `${key}remove` }));
     const call = h('code', { class: 'op-call' });
     form.bind((scene) => {
       const current = getAt(scene, at) as TransformOp | undefined;
@@ -61,7 +57,7 @@ export function transformEditor(form: Form, path: Path, title: string): HTMLElem
   });
   const add = h('div', { class: 'add' }, ...KINDS.map((k) => button(`+ ${CALLS[k]}`, () => {
     editor.set(path, [...now(), FRESH[k]()], null);
-  }, { 'aria-label': `add ${CALLS[k]} to ${title}` })));
+  }, { 'aria-label': `add ${CALLS[k]} to ${title}`, 'data-key': `${pathKey(path)}-add-${k}` })));
   return h('fieldset', { class: 'transform', 'data-field': pathKey(path) },
     h('legend', {}, title), ops.length === 0 ? h('p', { class: 'hint' }, 'No transform: the identity.') : list, add);
 }

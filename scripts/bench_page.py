@@ -18,35 +18,14 @@ import json
 import math
 import sys
 import tempfile
-import threading
-import time
 from pathlib import Path
 from typing import Any
+
+from bench_webgl import serve  # scripts/: the same service on loopback
 
 from lightlab.crosscheck.browser import CHROMIUM_ARGS
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def serve(dist: Path) -> tuple[str, Any]:
-    import socket
-
-    import uvicorn
-
-    from lightlab.api import create_app
-    from lightlab.api.config import Settings
-
-    tmp = tempfile.mkdtemp(prefix="lightlab-bench-page-")
-    app = create_app(Settings(data_dir=Path(tmp), frontend_dir=dist, render_prestart=False, render_workers=1,
-                              instructor_token="benchmark-token"))
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
-    threading.Thread(target=server.run, daemon=True).start()
-    while not server.started:
-        time.sleep(0.05)
-    return f"http://127.0.0.1:{port}", server
 
 
 def scenes() -> dict[str, dict[str, Any]]:

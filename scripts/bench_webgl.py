@@ -34,7 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DIST = ROOT / "frontend" / "dist"
 
 
-def serve() -> tuple[str, Any]:
+def serve(dist: Path = DIST) -> tuple[str, Any]:
+    """The service with the built app `dist`, on a free loopback port, in a thread."""
     import socket
 
     import uvicorn
@@ -43,7 +44,7 @@ def serve() -> tuple[str, Any]:
     from lightlab.api.config import Settings
 
     tmp = tempfile.mkdtemp(prefix="lightlab-bench-")
-    app = create_app(Settings(data_dir=Path(tmp), frontend_dir=DIST, render_prestart=False, render_workers=1,
+    app = create_app(Settings(data_dir=Path(tmp), frontend_dir=dist, render_prestart=False, render_workers=1,
                               instructor_token="benchmark-token"))
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

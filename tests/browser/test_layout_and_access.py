@@ -80,11 +80,14 @@ class Fingers:
     """Real touches through Chromium's input pipeline (they become pointer events of type touch)."""
 
     def __init__(self, lab: LabPage) -> None:
+        self.page = lab.page
         self.cdp = lab.page.context.new_cdp_session(lab.page)
 
     def __call__(self, kind: str, points: list[tuple[float, float]]) -> None:
         self.cdp.send("Input.dispatchTouchEvent", {"type": kind, "touchPoints": [
             {"x": x, "y": y, "id": n, "radiusX": 4, "radiusY": 4, "force": 1} for n, (x, y) in enumerate(points)]})
+        # a frame between touches, as real fingers take: a busy machine must not merge a gesture away
+        self.page.evaluate("() => new Promise((r) => requestAnimationFrame(() => r()))")
 
 
 def camera_distance(lab: LabPage) -> float:

@@ -1,27 +1,21 @@
 /**
- * The student's page: the image in the middle (orbit it, gizmos over it), the lesson on the left,
- * the controls on the right (lights first), undo and redo, scenes in and out (presets, files,
- * links, mesh uploads), the comparison with the service's render, and the automation interface
- * (`window.lightlab`).
- *
- * Every change of the scene goes through `editor.set` (a control, an orbit) or `openScene` (a
- * whole scene), so that each is validated, drawn, shown in every control and undoable.
+ * The student's page, wired together: the image in the middle (orbit it, gizmos over it), the
+ * lesson on the left, the controls on the right (lights first), undo and redo (session.ts),
+ * scenes in and out (presets, files, links, mesh uploads), the comparison with the service's
+ * render, and the automation interface (`window.lightlab`).
  */
 import '../style.css';
 import { Renderer } from '../gl/renderer';
 import { AssetLoader } from '../meshes/build';
-import { decodeSceneText, parseScene, SceneError, type FilledScene } from '../scene';
+import { decodeSceneText, parseScene, type FilledScene } from '../scene';
 import { benchmark, type LightlabApi } from './automation';
 import { CallBar } from './call-bar';
 import { compareView } from './compare-view';
-import { sameValue, type Editor, type ViewState } from './controls/form';
 import { DEFAULT_SCENE } from './default-scene';
-import { getAt, h, setAt, type Path } from './dom';
-import { glName } from './fields';
 import { fileKind, MeshLibrary, readSceneFile, saveSceneFile } from './files';
-import { History } from './history';
 import { Lab } from './lab';
 import { lessonView } from './lesson';
+import { Notices } from './notices';
 import { decodeSceneLink, encodeSceneLink, sceneParam } from './links';
 import { attachOrbit } from './orbit-input';
 import { Overlay, OverlayMeshes } from './overlay';
@@ -29,6 +23,7 @@ import { Panels } from './panels';
 import { addObject } from './panels/objects';
 import { fetchPreset, type Preset } from './presets';
 import { sceneMenu } from './scene-menu';
+import { Session } from './session';
 
 // eslint-disable-next-line @typescript-eslint/no-unnecessary-type-parameters -- the caller names the element type
 function byId<T extends HTMLElement = HTMLElement>(id: string): T {
@@ -40,54 +35,17 @@ function byId<T extends HTMLElement = HTMLElement>(id: string): T {
 const canvas = byId<HTMLCanvasElement>('gl-canvas');
 const overlayCanvas = byId<HTMLCanvasElement>('overlay');
 const viewBox = byId('view');
-const errorBox = byId<HTMLDivElement>('error');
 const statsLine = byId<HTMLParagraphElement>('stats');
 const jsonBox = byId<HTMLTextAreaElement>('scene-json');
 const titleLine = byId('scene-title');
 const undoButton = byId<HTMLButtonElement>('undo');
 const redoButton = byId<HTMLButtonElement>('redo');
-const notice = byId('notice');
 
-// ---------------------------------------------------------------- errors
-
-/**
- * Whose error is on show: `scene`, a scene that could not be opened or drawn (gone once one
- * opens); `context`, the WebGL context itself (stays: only a reload helps). A control's own error
- * is shown under the control instead. The student can dismiss any.
- */
-type ErrorOwner = 'scene' | 'context';
-let errorOwner: ErrorOwner | null = null;
-
-function showError(owner: ErrorOwner, context: string, err: unknown): void {
-  const path = err instanceof SceneError ? err.path : '';
-  const message = err instanceof SceneError ? err.detail : err instanceof Error ? err.message : String(err);
-  const close = h('button', { type: 'button', class: 'dismiss', 'aria-label': 'dismiss this message' }, '✕');
-  close.addEventListener('click', () => { clearError(); });
-  errorBox.replaceChildren(h('strong', {}, context),
-    h('p', {}, ...(path ? [h('code', { class: 'path' }, path), ': '] : []), message), close);
-  errorBox.hidden = false;
-  errorOwner = owner;
-  requestAnimationFrame(() => { layoutCanvas(); });  // the message takes room above the image
-}
-
-function clearError(...owners: ErrorOwner[]): void {
-  if (errorOwner === null || (owners.length > 0 && !owners.includes(errorOwner))) return;
-  errorBox.hidden = true;
-  errorBox.replaceChildren();
-  errorOwner = null;
-  requestAnimationFrame(() => { layoutCanvas(); });
-}
-
-/** A short word of what just happened (saved, copied), gone after a while. */
-function tell(text: string): void {
-  notice.textContent = text;
-  notice.hidden = false;
-  window.clearTimeout(Number(notice.dataset.timer ?? 0));
-  notice.dataset.timer = String(window.setTimeout(() => { notice.hidden = true; }, 4000));
-}
+const notices = new Notices(byId('error'), byId('notice'), () => { layoutCanvas(); });
+const tell = (text: string): void => { notices.tell(text); };
 
 function fatal(message: string): never {
-  showError('context', 'The lab cannot start', new Error(message));
+  notices.error('context', 'The lab cannot start', new Error(message));
   throw new Error(message);
 }
 
@@ -104,93 +62,15 @@ try {
 
 canvas.addEventListener('webglcontextlost', (event) => {
   event.preventDefault();
-  showError('context', 'The WebGL context was lost', new Error('the browser took the GPU away from this page '
+  notices.error('context', 'The WebGL context was lost', new Error('the browser took the GPU away from this page '
     + '(a driver reset, or too many pages using WebGL): reload the page to go on'));
 });
 
 const lab = new Lab(renderer, parseScene(DEFAULT_SCENE));
-lab.onFailure((err) => { showError('scene', 'This scene cannot be drawn', err); });
-
-/**
- * What an undo step brings back: the scene, and what came with it when it was opened: the preset
- * it came from (its lesson text, the `?preset=` of the address) and the scene "Reset scene" and
- * Home go back to.
- */
-interface Snapshot {
-  scene: FilledScene;
-  preset: Preset | null;
-  opened: FilledScene;
-}
-const undoHistory = new History<Snapshot>();
-/** the scene as it was last opened: what "Reset scene" and the Home key go back to */
-let opened: FilledScene = lab.scene;
-/**
- * The preset the current scene came from, for its lesson text: kept while the student changes the
- * scene, dropped when a link, a file or the automation interface opens another.
- */
-let currentPreset: Preset | null = null;
-const snapshot = (): Snapshot => ({ scene: lab.scene, preset: currentPreset, opened });
-
-const view: ViewState = { light: 0, object: 0, side: 'front' };
+lab.onFailure((err) => { notices.error('scene', 'This scene cannot be drawn', err); });
 const overlayOptions = { gizmos: true, normals: false, wireframe: false };
 const meshLibrary = new MeshLibrary();
 void meshLibrary.refresh();
-
-/** Keep the selection on something that exists. */
-function clampView(scene: FilledScene): void {
-  view.light = Math.max(0, Math.min(view.light, scene.lights.length - 1));
-  view.object = Math.max(0, Math.min(view.object, scene.objects.length - 1));
-}
-
-/** Whether the change being shown came from a control (it keeps what is typed in it) or from elsewhere. */
-let changeFromControl = false;
-
-const editor: Editor = {
-  scene: () => lab.scene,
-  set(path: Path, value: unknown, gesture: string | null, select?: Partial<ViewState>) {
-    const before = lab.scene;
-    if (sameValue(getAt(before, path), value)) {  // nothing changes: no frame, no undo step
-      if (select !== undefined) editor.select(select);
-      return null;
-    }
-    if (select !== undefined) Object.assign(view, select);
-    const at = snapshot();
-    changeFromControl = true;
-    let err: SceneError | null;
-    try {
-      err = lab.apply(setAt(before, path, value));
-    } finally {
-      changeFromControl = false;
-    }
-    if (err !== null) return err;
-    undoHistory.record(at, path.length > 0 ? glName(path) : 'scene', gesture);
-    showHistory();
-    return null;
-  },
-  end(gesture) { undoHistory.end(gesture); },
-  point(path, by) { callBar.point(path, by); },
-  view,
-  select(patch) {
-    Object.assign(view, patch);
-    clampView(lab.scene);
-    panels.show(lab.scene, false);
-    scheduleOverlay();
-  },
-};
-
-const panels = new Panels(byId('panels'), editor, meshLibrary);
-const callBar = new CallBar(byId('call'), () => lab.scene);
-const lesson = lessonView(byId('lesson'));
-const overlay = new Overlay(overlayCanvas, new OverlayMeshes(assets, () => { scheduleOverlay(); }));
-
-function showHistory(): void {
-  const back = undoHistory.nextUndo();
-  const forward = undoHistory.nextRedo();
-  undoButton.disabled = back === null;
-  redoButton.disabled = forward === null;
-  undoButton.title = back === null ? 'Nothing to undo' : `Undo: ${back} (Ctrl+Z)`;
-  redoButton.title = forward === null ? 'Nothing to redo' : `Redo: ${forward} (Ctrl+Shift+Z)`;
-}
 
 const jsonPanel = byId<HTMLDetailsElement>('scene-json-panel');
 let jsonTimer = 0;
@@ -208,86 +88,87 @@ jsonPanel.addEventListener('toggle', showJson);
 let shownText = '';
 let shownViewport = '';
 
-/** Everything that shows the scene, after any change of it: kept cheap, it runs for every step of a drag. */
-function showScene(scene: FilledScene): void {
-  clampView(scene);
-  panels.show(scene, !changeFromControl);
-  callBar.refresh();
-  showJson();
-  const lessonText = scene.description || currentPreset?.description || '';
-  const text = JSON.stringify([scene.title, lessonText]);
-  if (text !== shownText) {
-    shownText = text;
-    titleLine.textContent = scene.title || 'Untitled scene';
-    document.title = `${scene.title ? `${scene.title} · ` : ''}Lighting Lab`;
-    lesson.show(scene.title, lessonText);
-  }
-  const viewport = `${scene.viewport.width}x${scene.viewport.height}`;
-  if (viewport !== shownViewport) {
-    shownViewport = viewport;
-    layoutCanvas();
-  }
-  scheduleOverlay();
-}
-lab.onSceneChanged(showScene);
-lab.onSceneLoaded(() => { Object.assign(view, { light: 0, object: 0, side: 'front' }); });
+const session = new Session(lab, {
+  /** Everything that shows the scene, after any change of it: kept cheap, it runs for every step of a drag. */
+  showScene(scene, external) {
+    panels.show(scene, external);
+    callBar.refresh();
+    showJson();
+    const lessonText = scene.description || session.preset?.description || '';
+    const text = JSON.stringify([scene.title, lessonText]);
+    if (text !== shownText) {
+      shownText = text;
+      titleLine.textContent = scene.title || 'Untitled scene';
+      document.title = `${scene.title ? `${scene.title} · ` : ''}Lighting Lab`;
+      lesson.show(scene.title, lessonText);
+    }
+    const viewport = `${scene.viewport.width}x${scene.viewport.height}`;
+    if (viewport !== shownViewport) {
+      shownViewport = viewport;
+      layoutCanvas();
+    }
+    scheduleOverlay();
+  },
+  showSelection() {
+    panels.show(lab.scene, false);
+    scheduleOverlay();
+  },
+  showHistory(back, forward) {
+    undoButton.disabled = back === null;
+    redoButton.disabled = forward === null;
+    undoButton.title = back === null ? 'Nothing to undo' : `Undo: ${back} (Ctrl+Z)`;
+    redoButton.title = forward === null ? 'Nothing to redo' : `Redo: ${forward} (Ctrl+Shift+Z)`;
+  },
+  showPreset(preset) {
+    // the address names the preset the scene came from (a scene from elsewhere: no preset)
+    const url = new URL(window.location.href);
+    if (preset === null) {
+      url.searchParams.delete('preset');
+    } else {
+      url.hash = '';
+      url.searchParams.set('preset', preset.slug);
+    }
+    if (url.href !== window.location.href) window.history.replaceState(null, '', url);
+    shownText = '';  // the lesson text may be another preset's now
+  },
+  point(path, by) { callBar.point(path, by); },
+});
+const editor = session.editor;
+const view = session.view;
 
-/** The address names the preset the scene came from (`?preset=`), or no scene at all. */
-function showPresetInAddress(preset: Preset | null): void {
-  const url = new URL(window.location.href);
-  url.hash = '';
-  if (preset === null) url.searchParams.delete('preset');
-  else url.searchParams.set('preset', preset.slug);
-  if (url.href !== window.location.href) window.history.replaceState(null, '', url);
-}
+const panels = new Panels(byId('panels'), editor, meshLibrary);
+const callBar = new CallBar(byId('call'), () => lab.scene);
+const lesson = lessonView(byId('lesson'));
+const overlay = new Overlay(overlayCanvas, new OverlayMeshes(assets, () => { scheduleOverlay(); }));
 
 /**
  * The one way a whole scene is opened (links, presets, files, the JSON editor, the automation
- * interface): load it, make it one undo step and the scene "Reset scene" goes back to, and take
- * away an earlier scene's error; when it is bad, show its error under `context`, keep the current
- * scene and reject. `preset`: the preset it comes from (null: none; left out: the current one
- * stays). `first`: the page's first scene (nothing to undo to; an error on show stays).
+ * interface): `session.open`, then an earlier scene's error goes; when it is bad, its error is
+ * shown under `context`, the current scene stays, and it rejects.
  */
 async function openScene(data: unknown, context: string, preset?: Preset | null, first = false): Promise<FilledScene> {
-  const at = snapshot();
   try {
-    const scene = await lab.load(data);
-    if (preset !== undefined) currentPreset = preset;
-    if (!first) undoHistory.record(at, 'open a scene', null);
-    opened = scene;
-    showHistory();
-    showScene(scene);
-    if (!first) clearError('scene');
+    const scene = await session.open(data, preset, first);
+    if (!first) notices.clear('scene');
     return scene;
   } catch (err) {
-    showError('scene', context, err);
+    notices.error('scene', context, err);
     throw err;
   }
 }
 
-/** Go back (or forward) to a step: its scene, and the preset and opened scene that came with it. */
-function restore(step: Snapshot): void {
-  const presetChanged = step.preset !== currentPreset;
-  currentPreset = step.preset;
-  opened = step.opened;
-  const err = lab.apply(step.scene);
-  if (err !== null) showError('scene', 'This step cannot be restored', err);
-  if (presetChanged) {
-    showPresetInAddress(currentPreset);
-    shownText = '';  // the lesson text may be another preset's
-    showScene(lab.scene);
-  }
-  showHistory();
-}
-
 function undo(): void {
-  const step = undoHistory.undo(snapshot());
-  if (step !== null) { restore(step.state); tell(`Undone: ${step.label}`); }
+  const step = session.undo();
+  if (step === null) return;
+  if (step.err !== null) notices.error('scene', 'This step cannot be restored', step.err);
+  tell(`Undone: ${step.label}`);
 }
 
 function redo(): void {
-  const step = undoHistory.redo(snapshot());
-  if (step !== null) { restore(step.state); tell(`Redone: ${step.label}`); }
+  const step = session.redo();
+  if (step === null) return;
+  if (step.err !== null) notices.error('scene', 'This step cannot be restored', step.err);
+  tell(`Redone: ${step.label}`);
 }
 
 undoButton.addEventListener('click', undo);
@@ -303,16 +184,8 @@ window.addEventListener('keydown', (event) => {
 }, { capture: true });
 
 byId<HTMLButtonElement>('reset-scene').addEventListener('click', () => {
-  if (sameValue(lab.scene, opened)) {
-    tell('The scene is already as it was opened.');
-    return;
-  }
-  const at = snapshot();
-  if (lab.apply(opened) === null) {
-    undoHistory.record(at, 'reset the scene', null);
-    showHistory();
-    tell('The scene is as it was opened (undo brings your changes back).');
-  }
+  tell(session.resetScene() ? 'The scene is as it was opened (undo brings your changes back).'
+    : 'The scene is already as it was opened.');
 });
 
 // ---------------------------------------------------------------- the image: size, overlay, orbit
@@ -370,8 +243,8 @@ attachOrbit(viewBox, {
   camera: () => lab.scene.camera,
   scale: () => ({ imageHeight: lab.scene.viewport.height, cssHeight: canvas.getBoundingClientRect().height }),
   set: (camera, gesture) => { editor.set(['camera'], camera, gesture); },
-  end: (gesture) => { undoHistory.end(gesture); },
-  home: () => { editor.set(['camera'], opened.camera, null); },
+  end: (gesture) => { editor.end(gesture); },
+  home: () => { editor.set(['camera'], session.opened.camera, null); },
   click: (x, y) => {
     const light = overlay.lightAt(x, y, canvas.getBoundingClientRect().width / lab.scene.viewport.width);
     if (light === null) return;
@@ -388,7 +261,7 @@ viewBox.addEventListener('keydown', (event) => {
   editor.select({ light });
   tell(`GL_LIGHT${light} selected.`);
 });
-byId<HTMLButtonElement>('reset-view').addEventListener('click', () => { editor.set(['camera'], opened.camera, null); });
+byId<HTMLButtonElement>('reset-view').addEventListener('click', () => { editor.set(['camera'], session.opened.camera, null); });
 
 // ---------------------------------------------------------------- links, presets, files
 
@@ -410,7 +283,7 @@ async function openLocation(first = false): Promise<boolean> {
   try {
     linked = await sceneFromLocation();
   } catch (err) {
-    showError('scene', context, err);  // the link itself is bad (not base64url, not JSON, no such preset)
+    notices.error('scene', context, err);  // the link itself is bad (not base64url, not JSON, no such preset)
     return false;
   }
   if (linked === null) return false;
@@ -424,10 +297,10 @@ async function openPreset(slug: string): Promise<void> {
   try {
     preset = await fetchPreset(slug);
   } catch (err) {
-    showError('scene', context, err);
+    notices.error('scene', context, err);
     return;
   }
-  if (await openScene(preset.scene, context, preset).then(() => true, () => false)) showPresetInAddress(preset);
+  await openScene(preset.scene, context, preset).catch(() => undefined);
 }
 
 const fileInput = byId<HTMLInputElement>('scene-file');
@@ -441,7 +314,7 @@ async function openFile(file: File): Promise<void> {
   try {
     data = await readSceneFile(file);
   } catch (err) {
-    showError('scene', context, err);
+    notices.error('scene', context, err);
     return;
   }
   if (await openScene(data, context, null).then(() => true, () => false)) tell(`Opened ${file.name}.`);
@@ -455,7 +328,7 @@ async function addMeshFile(file: File): Promise<void> {
     if (err !== null) throw err;
     tell(`${file.name}: ${info.triangle_count.toLocaleString('en')} triangles, added as objects[${lab.scene.objects.length - 1}].`);
   } catch (err) {
-    showError('scene', `${file.name} cannot be used as a mesh`, err);
+    notices.error('scene', `${file.name} cannot be used as a mesh`, err);
   }
 }
 
@@ -486,7 +359,7 @@ window.addEventListener('drop', (event) => {
   const kind = fileKind(file.name);
   if (kind === 'scene') void openFile(file);
   else if (kind === 'mesh') void addMeshFile(file);
-  else showError('scene', `${file.name} cannot be opened`, new Error('drop a scene file (.json) or a mesh file (.obj, .stl, .ply, .off, .glb)'));
+  else notices.error('scene', `${file.name} cannot be opened`, new Error('drop a scene file (.json) or a mesh file (.obj, .stl, .ply, .off, .glb)'));
 });
 
 byId<HTMLButtonElement>('share').addEventListener('click', () => {
@@ -506,7 +379,7 @@ byId<HTMLButtonElement>('apply-json').addEventListener('click', () => {
   try {
     data = decodeSceneText(jsonBox.value);
   } catch (err) {
-    showError('scene', context, err);
+    notices.error('scene', context, err);
     return;
   }
   openScene(data, context).catch(() => undefined);

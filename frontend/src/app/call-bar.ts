@@ -50,8 +50,12 @@ export class CallBar {
   private readonly call = h('code', { class: 'call', id: 'gl-call' });
   private readonly meta = h('p', { class: 'meta' });
   private readonly help = h('p', { class: 'help' });
+  /** the path whose call, meta and help are on show */
+  private shownPath = '';
 
-  constructor(readonly root: HTMLElement, private readonly scene: () => FilledScene) {
+  /** `fallback`: what to show while nothing is pointed at (the selected light's placement), or null */
+  constructor(readonly root: HTMLElement, private readonly scene: () => FilledScene,
+    private readonly fallback: () => Path | null = () => null) {
     root.replaceChildren(this.call, this.meta, this.help);
     this.show();
   }
@@ -63,15 +67,16 @@ export class CallBar {
     this.show();
   }
 
-  /** The scene changed: the call shows the new values. */
+  /** The scene (or the selection) changed: the call shows the new values. */
   refresh(): void {
-    if (this.hovered !== null || this.focused !== null) this.show();
+    this.show();
   }
 
   private show(): void {
-    const path = this.hovered ?? this.focused;
+    const path = this.hovered ?? this.focused ?? this.fallback();
     const info = path === null ? null : fieldInfo(path);
     if (path === null || info === null) {
+      this.shownPath = '';
       this.call.textContent = 'Point at a control to see the OpenGL call it makes.';
       this.root.classList.add('idle');
       this.meta.textContent = '';
@@ -80,7 +85,11 @@ export class CallBar {
     }
     const scene = this.scene();
     this.root.classList.remove('idle');
-    this.call.textContent = callOf(scene, path) || glName(path);
+    const call = callOf(scene, path) || glName(path);
+    const key = JSON.stringify(path);
+    if (call === this.call.textContent && key === this.shownPath) return;  // a drag elsewhere: nothing to write
+    this.shownPath = key;
+    this.call.textContent = call;
     const field = fieldAt(scene, path);
     const range = info.range ?? (field !== null ? rangeText(field.node) : '');
     const fallback = defaultAt(scene, path);

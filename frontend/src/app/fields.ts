@@ -348,7 +348,7 @@ const FIELDS: Record<string, FieldInfo> = {
   },
   'lights.*.frame': {
     gl: 'where glLight(GL_POSITION) is called', label: 'frame', options: FRAMES,
-    help: 'The modelview current at glLightfv(GL_POSITION) decides where the light lives: world, after gluLookAt (it stays in the scene); eye, before gluLookAt (it moves with the viewer); model, inside glPushMatrix after its own glTranslate/glRotate (it moves around a stationary object).',
+    help: 'The modelview at glLightfv(GL_POSITION) decides where the light lives: after gluLookAt it stays in the scene; before it, it moves with you; inside glPushMatrix with its own glRotate, it circles the object.',
     call: (s, at) => frameCalls(light(s, at), at.i),
   },
   'lights.*.transform.*.translate': {

@@ -111,6 +111,7 @@ const session = new Session(lab, {
   },
   showSelection() {
     panels.show(lab.scene, false);
+    callBar.refresh();
     scheduleOverlay();
   },
   showHistory(back, forward) {
@@ -137,7 +138,8 @@ const editor = session.editor;
 const view = session.view;
 
 const panels = new Panels(byId('panels'), editor, meshLibrary);
-const callBar = new CallBar(byId('call'), () => lab.scene);
+const callBar = new CallBar(byId('call'), () => lab.scene,
+  () => (lab.scene.lights.length > 0 ? ['lights', view.light, 'frame'] : null));
 const lesson = lessonView(byId('lesson'));
 const overlay = new Overlay(overlayCanvas, new OverlayMeshes(assets, () => { scheduleOverlay(); }));
 
@@ -200,13 +202,17 @@ function layoutCanvas(): void {
   const frame = viewBox.parentElement ?? viewBox;
   const stage = frame.parentElement ?? frame;
   const narrow = window.matchMedia('(max-width: 900px)').matches;
-  let below = 0;
+  const style = getComputedStyle(stage);
+  const gap = parseFloat(style.rowGap) || 0;
+  let below = parseFloat(style.paddingBottom) || 0;
   for (let el = frame.nextElementSibling; el !== null; el = el.nextElementSibling) {
-    if (el instanceof HTMLElement && !el.hidden) below += el.offsetHeight + 8;
+    // the bars under the image count; the frame-time line may fall below the fold
+    if (el instanceof HTMLElement && !el.hidden && !el.classList.contains('stats')) below += el.offsetHeight + gap;
   }
-  const top = stage.getBoundingClientRect().top + 14;
-  const maxHeight = narrow ? window.innerHeight * 0.42 : Math.max(120, window.innerHeight - top - below - 14);
-  const zoom = Math.min(1, Math.max(64, frame.clientWidth) / width, maxHeight / height);
+  const border = viewBox.offsetHeight - viewBox.clientHeight;
+  const maxHeight = narrow ? window.innerHeight * 0.42
+    : Math.max(120, window.innerHeight - frame.getBoundingClientRect().top - below - border);
+  const zoom = Math.min(1, Math.max(64, frame.clientWidth - border) / width, maxHeight / height);
   const css = zoom < 1 ? { w: `${Math.floor(width * zoom)}px`, h: `${Math.floor(height * zoom)}px` } : { w: '', h: '' };
   if (canvas.style.width === css.w && canvas.style.height === css.h) return;
   canvas.style.width = css.w;

@@ -273,3 +273,16 @@ def test_removing_an_object_keeps_the_selection_on_the_object_it_was_on(lab: Lab
     lab.page.get_by_role("button", name="draw objects[1] earlier").click()
     wait_for(lab, "s.objects[0].name === 'c'")
     assert "objects[0]: c" in lab.page.locator("li.object-row.selected").inner_text(), "moving keeps it too"
+
+
+def test_a_directional_light_with_a_cone_shows_its_cone(lab: LabPage) -> None:
+    """The format lets a w = 0 light have a cutoff (the spot test then sees one direction everywhere)."""
+    lab.open()
+    lab.load({**SCENE, "lights": [{"position": [0, 1, 1, 0], "spot_cutoff": 40, "spot_exponent": 3}]})
+    cutoff = lab.page.locator('input[type=number][data-path="lights.0.spot_cutoff"]')
+    assert cutoff.is_visible() and cutoff.input_value() == "40"
+    assert lab.page.locator('input[type=radio][data-path="lights.0.kind"][value="directional"]').is_checked()
+    type_number(lab, "lights.0.spot_cutoff", 180)
+    lab.page.locator('input[type=number][data-path="camera.fovy"]').focus()  # leave the box: no cone, no controls
+    lab.page.wait_for_function("() => document.querySelector('input[type=number][data-path=\"lights.0.spot_cutoff\"]')"
+                               ".closest('[hidden]') !== null")

@@ -98,14 +98,14 @@ function frameMenu(form: Form, i: number): HTMLElement {
 }
 
 /**
- * Shown only for some kinds (the cone for a spot, attenuation for a positional light); what has
+ * Shown only for some lights (the cone where there is one, attenuation for a positional light); what has
  * the focus stays until the focus leaves it (typing 180 into GL_SPOT_CUTOFF makes a point light,
  * and the box being typed in must not vanish).
  */
-function onlyFor(form: Form, i: number, kinds: readonly LightKind[], el: HTMLElement): HTMLElement {
+function onlyFor(form: Form, i: number, when: (light: FilledLight) => boolean, el: HTMLElement): HTMLElement {
   const show = (): void => {
     const light = form.editor.scene().lights[i];
-    const wanted = light !== undefined && kinds.includes(lightKind(light));
+    const wanted = light !== undefined && when(light);
     if (!wanted && el.contains(document.activeElement)) return;
     el.hidden = !wanted;
   };
@@ -117,20 +117,24 @@ function onlyFor(form: Form, i: number, kinds: readonly LightKind[], el: HTMLEle
 function lightBody(form: Form, scene: FilledScene, i: number): HTMLElement {
   const light = scene.lights[i] as FilledLight;
   const p = (field: string): (string | number)[] => ['lights', i, field];
-  const note = (kinds: readonly LightKind[], text: string): HTMLElement =>
-    onlyFor(form, i, kinds, h('p', { class: 'hint' }, text));
+  const note = (when: (light: FilledLight) => boolean, text: string): HTMLElement =>
+    onlyFor(form, i, when, h('p', { class: 'hint' }, text));
+  const directional = (l: FilledLight): boolean => l.position[3] === 0;
+  const cone = (l: FilledLight): boolean => l.spot_cutoff !== 180;
   return h('div', { class: 'card-body', id: idOf(['lights', i], 'body') },
     rgbaControl(form, p('ambient')),
     rgbaControl(form, p('diffuse')),
     rgbaControl(form, p('specular')),
     vectorControl(form, p('position'), ['x', 'y', 'z', 'w']),
-    note(['directional'], 'w = 0: a directional light, shining from direction (x, y, z) everywhere alike; attenuation does not apply.'),
-    onlyFor(form, i, ['spot'], h('fieldset', { class: 'group spot' }, h('legend', {}, 'Spot cone'),
+    note(directional, 'w = 0: a directional light, shining from direction (x, y, z) everywhere alike; attenuation does not apply.'),
+    note((l) => directional(l) && cone(l), 'A cone on a directional light: the spot test sees the same direction at '
+      + 'every vertex, so it lights everything or nothing.'),
+    onlyFor(form, i, cone, h('fieldset', { class: 'group spot' }, h('legend', {}, 'Spot cone'),
       vectorControl(form, p('spot_direction'), ['x', 'y', 'z']),
       numberControl(form, p('spot_cutoff')),
       numberControl(form, p('spot_exponent')))),
-    note(['point', 'directional'], 'No cone: GL_SPOT_CUTOFF is 180. Switch to Spot to give it one.'),
-    onlyFor(form, i, ['point', 'spot'], h('fieldset', { class: 'group attenuation' },
+    note((l) => !cone(l), 'No cone: GL_SPOT_CUTOFF is 180. Switch to Spot to give it one.'),
+    onlyFor(form, i, (l) => !directional(l), h('fieldset', { class: 'group attenuation' },
       h('legend', {}, 'Attenuation: 1 / (kc + kl·d + kq·d²)'),
       numberControl(form, p('constant_attenuation')),
       numberControl(form, p('linear_attenuation')),

@@ -91,6 +91,31 @@ def _compare(args: argparse.Namespace) -> int:
     return 0 if result.agree else 1
 
 
+def _code(args: argparse.Namespace) -> int:
+    from .code import CodeError, read_program, write_program
+    from .scene import parse_scene
+
+    if args.read:
+        try:
+            text = args.source.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise CliError(f"cannot read {args.source}: {getattr(exc, 'strerror', None) or exc}") from None
+        try:
+            scene = parse_scene(read_program(text))
+        except CodeError as exc:
+            raise CliError(f"{args.source}: {exc}") from None
+        out = json.dumps(scene.model_dump(mode="json"), indent=2, ensure_ascii=False) + "\n"
+    else:
+        out = write_program(load_scene(args.source), DEFAULT_LIBRARY).text
+    if args.output is None:
+        sys.stdout.write(out)
+    else:
+        _write(args.output, out.encode())
+        what = "the scene of" if args.read else "the OpenGL program of"
+        print(f"{args.output}: {what} {args.source}", file=sys.stderr)
+    return 0
+
+
 def _serve(args: argparse.Namespace) -> int:
     import logging
 
@@ -182,6 +207,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--heatmap", type=Path, help="write the diff heatmap PNG here")
     p.add_argument("--json", action="store_true", help="print the figures as JSON")
     p.set_defaults(run=_compare)
+
+    p = sub.add_parser("code", help="write the C program (OpenGL 1.x, GLU, GLUT or OSMesa) that draws a scene; "
+                       "with --read, read such a program back into a scene")
+    p.add_argument("source", type=Path, help="a scene file (or, with --read, a C program)")
+    p.add_argument("-o", "--output", type=Path, help="write here (default: standard output)")
+    p.add_argument("--read", action="store_true", help="read a program in the lab's subset of C into a scene")
+    p.set_defaults(run=_code)
 
     p = sub.add_parser("serve", help="run the lab's web service (the API and the browser app)")
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")

@@ -147,6 +147,8 @@ def test_openapi_documents_every_route_and_its_errors(client: TestClient) -> Non
         ("/api/meshes", "get"): {"200"},
         ("/api/meshes/{name}", "get"): {"200", "404"},
         ("/api/compare", "post"): {"200", "400", "413", "422", "503"},
+        ("/api/code", "post"): {"200", "400", "413", "422", "503", "504"},
+        ("/api/code/read", "post"): {"200", "400", "413", "422", "503", "504"},
         ("/api/health", "get"): {"200"},
     }
     for (path, method), statuses in expected.items():

@@ -68,7 +68,21 @@ class MeshJob:
     max_triangles: int
 
 
-Job = RenderJob | CompareJob | MeshJob
+@dataclass(frozen=True)
+class CodeJob:
+    """Write the C program of a scene: answers (text, numbers, folds) as plain tuples."""
+
+    scene_json: str
+
+
+@dataclass(frozen=True)
+class ReadCodeJob:
+    """Read a C program in the lab's subset back into a scene: answers the scene's canonical JSON."""
+
+    text: str
+
+
+Job = RenderJob | CompareJob | MeshJob | CodeJob | ReadCodeJob
 
 
 # --------------------------------------------------------------------------- errors
@@ -93,7 +107,8 @@ class WorkerCrashedError(PoolError):
 
 
 class JobFailedError(Exception):
-    """The job's own error, from the worker: `kind` is scene | asset | mesh_limit | renderer | image | image_size | bug.
+    """The job's own error, from the worker: `kind` is scene | asset | mesh_limit | renderer | image | image_size |
+    code | bug.
 
     `image` is an unreadable image (400), `image_size` one that is not of the viewport's size (422).
     """
@@ -165,6 +180,10 @@ class _JobRunner:
             return self.compare(job)
         if isinstance(job, MeshJob):
             return self.store_mesh(job)
+        if isinstance(job, CodeJob):
+            return self.write_code(job)
+        if isinstance(job, ReadCodeJob):
+            return self.read_code(job)
         raise TypeError(f"unknown job {type(job).__name__}")
 
     def _scene(self, scene_json: str) -> Any:
@@ -195,6 +214,33 @@ class _JobRunner:
         except RendererUnavailable as exc:
             raise JobFailedError("renderer", str(exc)) from None
         return png_bytes(image)
+
+    def write_code(self, job: CodeJob) -> tuple[str, list[tuple[int, int, int, str]], list[tuple[int, int, str]]]:
+        from ..code import write_program
+        from ..scene import SceneError
+
+        scene = self._scene(job.scene_json)
+        try:
+            program = write_program(scene, self.library)
+        except SceneError as exc:
+            raise JobFailedError("scene", exc.message, exc.path) from None
+        return (program.text, [(n.line, n.start, n.end, n.path) for n in program.numbers],
+                [(f.first, f.last, f.label) for f in program.folds])
+
+    def read_code(self, job: ReadCodeJob) -> str:
+        from ..code import CodeError, read_program
+        from ..scene import SceneError, parse_scene
+        from .cache import canonical_json
+
+        try:
+            data = read_program(job.text)
+        except CodeError as exc:
+            raise JobFailedError("code", exc.detail, f"line {exc.line}" if exc.line else "") from None
+        try:
+            return canonical_json(parse_scene(data))
+        except SceneError as exc:
+            raise JobFailedError("scene", f"what the program sets is not a valid scene: {exc.message}",
+                                 exc.path) from None
 
     def compare(self, job: CompareJob) -> tuple[dict[str, Any], bytes]:
         from ..compare import ImageSizeMismatchError, compare_maps, heatmap, png_bytes, read_png

@@ -190,3 +190,35 @@ class Health(BaseModel):
     render_pool: dict[str, Any]
     render_cache: dict[str, int]
     limits: dict[str, int | float]
+
+
+# --------------------------------------------------------------------------- code
+
+
+class CodeNumber(BaseModel):
+    """Where the number of a scene field is in the program: edit it there and set `path` in the scene."""
+
+    line: int = Field(description="from 1")
+    start: int = Field(description="column of its first character, from 0")
+    end: int = Field(description="column after its last character")
+    path: str = Field(description="the scene path it stands for, dotted: lights.0.spot_cutoff")
+
+
+class CodeFold(BaseModel):
+    first: int
+    last: int
+    label: str = Field(description="what the folded lines hold (a mesh's arrays)")
+
+
+class CodePublic(BaseModel):
+    """The complete C program (OpenGL 1.x, GLU, GLUT or OSMesa) that draws the scene."""
+
+    code: str
+    numbers: list[CodeNumber]
+    folds: list[CodeFold]
+
+
+class CodeScene(BaseModel):
+    """The scene a program draws, every default filled in."""
+
+    scene: SceneJSON

@@ -32,6 +32,8 @@ def pool_errors(*, scene_prefix: str = "", asset_status: int = 422) -> Iterator[
             raise ApiError(asset_status, exc.message) from None
         if exc.kind == "renderer":
             raise ApiError(501, exc.message) from None
+        if exc.kind == "code":
+            raise ApiError(422, f"{exc.path}: {exc.message}" if exc.path else exc.message, exc.path) from None
         if exc.kind in ("image", "image_size"):
             status = 422 if exc.kind == "image_size" else 400
             raise ApiError(status, f"{exc.path}: {exc.message}" if exc.path else exc.message, exc.path) from None

@@ -1,0 +1,92 @@
+"""The programs `lightlab code` writes build and draw what the `opengl` renderer draws.
+
+Every corpus scene and lesson is written as C, built offscreen with `cc -DLIGHTLAB_OFFSCREEN
+scene.c -lOSMesa -lGLU -lm` against Debian's Mesa and GLU headers (scripts/setup.sh installs
+them), run to a PPM, and compared with the opengl renderer (both are Mesa): 0 non-matching
+pixels. A few are also built for a GLUT window (linked, not run: there is no display here).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+from lightlab.code import write_program
+from lightlab.compare import compare_maps
+from lightlab.renderers.opengl import render_opengl
+from lightlab.renderers.reference import render
+from lightlab.scene import parse_scene
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENES = sorted((ROOT / "tests" / "conformance" / "scenes").glob("*.json")) + sorted(
+    (ROOT / "backend" / "lightlab" / "presets" / "lessons").glob("*.json"))
+CC = shutil.which("cc")
+HEADERS = [Path("/usr/include/GL/osmesa.h"), Path("/usr/include/GL/glu.h"), Path("/usr/include/GL/glut.h")]
+
+
+def scene_of(path: Path) -> Any:
+    data = json.loads(path.read_text(encoding="utf-8"))
+    return parse_scene(data.get("scene", data))
+
+
+def read_ppm(data: bytes) -> NDArray[np.uint8]:
+    """A binary PPM (P6, maxval 255) as (H, W, 3) uint8."""
+    magic, size, maxval, pixels = data.split(b"\n", 3)
+    assert magic == b"P6" and maxval == b"255", (magic, maxval)
+    width, height = (int(v) for v in size.split())
+    return np.frombuffer(pixels, dtype=np.uint8).reshape(height, width, 3)
+
+
+@pytest.fixture(scope="module")
+def compiler() -> str:
+    if CC is None or not all(h.exists() for h in HEADERS):
+        missing = [str(h) for h in HEADERS if not h.exists()]
+        pytest.fail(f"building the programs needs cc and {', '.join(missing) or 'the GL headers'}: "
+                    "scripts/setup.sh installs gcc, libosmesa6-dev, libglu1-mesa-dev and freeglut3-dev")
+    return CC
+
+
+def build(compiler: str, source: Path, out: Path, *flags: str) -> None:
+    libraries = ["-lOSMesa"] if "-DLIGHTLAB_OFFSCREEN" in flags else ["-lglut", "-lGL"]
+    result = subprocess.run([compiler, "-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", *flags, str(source),
+                             "-o", str(out), *libraries, "-lGLU", "-lm"], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, f"{source.name} does not build:\n{result.stderr}"
+
+
+@pytest.mark.parametrize("path", SCENES, ids=lambda p: p.stem)
+def test_the_program_draws_what_the_opengl_renderer_draws(path: Path, tmp_path: Path, compiler: str) -> None:
+    scene = scene_of(path)
+    source = tmp_path / "scene.c"
+    source.write_text(write_program(scene).text, encoding="utf-8")
+    build(compiler, source, tmp_path / "scene", "-DLIGHTLAB_OFFSCREEN")
+    run = subprocess.run([str(tmp_path / "scene"), str(tmp_path / "out.ppm")], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr
+    image = read_ppm((tmp_path / "out.ppm").read_bytes())
+    assert image.shape == (scene.viewport.height, scene.viewport.width, 3)
+    expected = render_opengl(scene)
+    result, _ = compare_maps(expected, image, render(scene).coverage_id())
+    assert result.non_matching == 0, result.summary()
+
+
+@pytest.mark.parametrize("name", ["13-light-frame-eye", "51-ortho-camera", "56-teapot"])
+def test_the_program_builds_for_a_glut_window(name: str, tmp_path: Path, compiler: str) -> None:
+    source = tmp_path / "scene.c"
+    source.write_text(write_program(scene_of(ROOT / "tests" / "conformance" / "scenes" / f"{name}.json")).text)
+    build(compiler, source, tmp_path / "scene")
+    assert (tmp_path / "scene").stat().st_size > 0
+
+
+def test_the_offscreen_program_says_how_to_run_it(tmp_path: Path, compiler: str) -> None:
+    source = tmp_path / "scene.c"
+    source.write_text(write_program(scene_of(SCENES[0])).text)
+    build(compiler, source, tmp_path / "scene", "-DLIGHTLAB_OFFSCREEN")
+    run = subprocess.run([str(tmp_path / "scene")], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and "usage:" in run.stderr and "OUT.ppm" in run.stderr

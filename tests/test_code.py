@@ -80,7 +80,8 @@ def test_the_numbers_of_the_program_point_at_their_fields() -> None:
 def test_a_mesh_as_arrays_folds_in_a_listing() -> None:
     scene = parse_scene({"format": "lightlab-scene/1", "objects": [{"mesh": {"asset": "gem"}}]})
     program = write_program(scene)
-    (fold,) = program.folds
+    shapes, fold = program.folds
+    assert shapes.label.startswith("the lab's shapes (lab_mesh)")
     assert "80 triangles" in fold.label
     assert program.text.split("\n")[fold.first - 1].startswith("/* objects[0]: the mesh file 'gem'")
     assert read_program(program.text)["objects"][0]["mesh"] == {"asset": "gem"}

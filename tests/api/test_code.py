@@ -25,7 +25,8 @@ def test_a_scene_gets_its_program_with_the_path_of_each_number(client: TestClien
     for n in body["numbers"]:
         float(lines[n["line"] - 1][n["start"]:n["end"]])  # each span is a number
     assert {n["path"] for n in body["numbers"]} >= {"lights.0.spot_cutoff", "camera.fovy", "viewport.width"}
-    assert body["folds"] == []
+    assert [f["label"] for f in body["folds"]] == ["the lab's shapes (lab_sphere, lab_plane): the scene format's "
+                                                   "tessellations, as loops"]
 
 
 def test_a_program_reads_back_into_its_scene(client: TestClient) -> None:

@@ -137,11 +137,15 @@ def test_at_820x1180_a_tablet_held_upright_everything_works_by_touch(sized: Any)
     touch("touchEnd", [])
     assert lab.page.evaluate("() => window.lightlab.getScene().camera.eye") != eye
     before = camera_distance(lab)
+    lab.page.evaluate("""() => { window.__pointers = []; for (const t of ['pointerdown', 'pointerup', 'pointercancel'])
+        document.getElementById('view').addEventListener(t, (e) => window.__pointers.push(`${t} ${e.pointerId}`)); }""")
+    touch("touchStart", [(cx - 40, cy)])  # one finger, then the second, as a hand does
     touch("touchStart", [(cx - 40, cy), (cx + 40, cy)])
     for n in range(1, 6):
         touch("touchMove", [(cx - 40 - 16 * n, cy), (cx + 40 + 16 * n, cy)])
     touch("touchEnd", [])
-    assert camera_distance(lab) < before * 0.7, "spreading two fingers zooms in"
+    assert camera_distance(lab) < before * 0.7, ("spreading two fingers zooms in",
+                                                 lab.page.evaluate("() => window.__pointers"))
 
     # a light selected by a tap opens where the student can see it: below the image, which stays on top
     choose = lab.page.locator('[data-key="select-light-1"]')
@@ -174,6 +178,10 @@ def axe_violations(lab: LabPage) -> list[dict[str, Any]]:
 def test_axe_finds_nothing_serious_on_the_main_page(sized: Any) -> None:
     lab = sized(1280, 900)
     assert axe_violations(lab) == []
+    lab.page.locator("#tab-code").click()
+    lab.page.locator("ol.listing li").first.wait_for(timeout=30_000)
+    lab.page.screenshot(path=str(SHOTS / "code-1280x900.png"))
+    assert axe_violations(lab) == [], "the OpenGL code"
 
 
 def test_axe_finds_nothing_serious_on_a_lesson(sized: Any, server_url: str) -> None:

@@ -467,6 +467,7 @@ def write_program(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY) -> Progr
         src.add("   OpenGL 1.x does, per vertex */")
         src.add("static const int lab_per_fragment_lighting = 1;")
     src.blank()
+    shapes_first = src.next_line
     src.lines.extend(SHAPES_INTRO.split("\n"))
     if scene.objects:
         src.lines.extend(SKIP.split("\n"))
@@ -479,6 +480,9 @@ def write_program(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY) -> Progr
         if shape in used:
             src.blank()
             src.lines.extend(text.split("\n"))
+    if scene.objects:
+        names = ", ".join(f"lab_{shape}" for shape in SHAPES if shape in used)
+        src.fold(shapes_first, f"the lab's shapes ({names}): the scene format's tessellations, as loops")
     src.blank()
 
     draws: list[list[str | Num]] = []

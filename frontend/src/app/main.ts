@@ -10,6 +10,7 @@ import { AssetLoader } from '../meshes/build';
 import { decodeSceneText, parseScene, type FilledScene } from '../scene';
 import { benchmark, type LightlabApi } from './automation';
 import { CallBar } from './call-bar';
+import { codeView } from './code-view';
 import { compareView } from './compare-view';
 import { DEFAULT_SCENE } from './default-scene';
 import { fileKind, MeshLibrary, readSceneFile, saveSceneFile } from './files';
@@ -392,6 +393,34 @@ byId<HTMLButtonElement>('apply-json').addEventListener('click', () => {
 });
 byId<HTMLButtonElement>('reset-json').addEventListener('click', () => {
   jsonBox.value = JSON.stringify(lab.scene, null, 2);
+});
+
+// ---------------------------------------------------------------- the right column: controls or the OpenGL code
+
+const code = codeView(byId('side-code'), editor, (scene) => openScene(scene, 'The program\'s scene cannot be opened', null));
+lab.onSceneChanged(() => { code.sceneChanged(); });
+const sideTabs = [byId<HTMLButtonElement>('tab-controls'), byId<HTMLButtonElement>('tab-code')];
+function showSide(which: 'controls' | 'code'): void {
+  for (const tab of sideTabs) {
+    const on = tab.id === `tab-${which}`;
+    tab.setAttribute('aria-selected', on ? 'true' : 'false');
+    tab.tabIndex = on ? 0 : -1;
+    byId(tab.getAttribute('aria-controls') ?? '').hidden = !on;
+  }
+  byId('panels').closest('main')?.classList.toggle('code-open', which === 'code');
+  code.setShown(which === 'code');
+  layoutCanvas();
+  scheduleOverlay();
+}
+sideTabs.forEach((tab, n) => {
+  tab.addEventListener('click', () => { showSide(n === 0 ? 'controls' : 'code'); });
+  tab.addEventListener('keydown', (event) => {
+    if (event.key !== 'ArrowRight' && event.key !== 'ArrowLeft') return;
+    event.preventDefault();
+    const other = sideTabs[1 - n] as HTMLButtonElement;
+    showSide(n === 0 ? 'code' : 'controls');
+    other.focus();
+  });
 });
 
 // ---------------------------------------------------------------- the comparison with the service

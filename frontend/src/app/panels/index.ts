@@ -104,7 +104,7 @@ export class Panels {
       return;
     }
     const focus = focusIn(this.root);
-    const scroller = this.root.parentElement;
+    const scroller = this.root.closest<HTMLElement>('.controls') ?? this.root.parentElement;
     const scroll = scroller?.scrollTop ?? 0;
     const form = new Form(this.editor);
     this.root.replaceChildren(

@@ -87,6 +87,17 @@ function projector(scene: FilledScene): Projector {
   };
 }
 
+/** Where eye-space points land on the image (pixels, y down), and their segments clipped at the near plane. */
+export function eyeProjector(scene: FilledScene): { segment(a: Vec3, b: Vec3): [Point2, Point2] | null } {
+  const pr = projector(scene);
+  return {
+    segment(a, b) {
+      const seg = clipNear(a, b, pr.nearZ);
+      return seg === null ? null : [pr.project(seg[0]), pr.project(seg[1])];
+    },
+  };
+}
+
 /** The part of segment a-b in front of the near plane (z <= nearZ), or null. */
 function clipNear(a: Vec3, b: Vec3, nearZ: number): [Vec3, Vec3] | null {
   const aIn = a[2] <= nearZ;

@@ -17,14 +17,18 @@ import { fileKind, MeshLibrary, readSceneFile, saveSceneFile } from './files';
 import { Lab } from './lab';
 import { lessonView } from './lesson';
 import { Notices } from './notices';
+import { h, moved } from './dom';
 import { decodeSceneLink, encodeSceneLink, sceneParam } from './links';
 import { attachOrbit } from './orbit-input';
 import { Overlay, OverlayMeshes } from './overlay';
+import { explain, pick } from './probe';
+import { probeTable, probeVectors, type ProbeMark } from './probe-view';
 import { Panels } from './panels';
 import { addObject } from './panels/objects';
 import { fetchPreset, type Preset } from './presets';
 import { sceneMenu } from './scene-menu';
 import { Session } from './session';
+import { views } from './views';
 
 // eslint-disable-next-line @typescript-eslint/no-unnecessary-type-parameters -- the caller names the element type
 function byId<T extends HTMLElement = HTMLElement>(id: string): T {
@@ -142,7 +146,8 @@ const panels = new Panels(byId('panels'), editor, meshLibrary);
 const callBar = new CallBar(byId('call'), () => lab.scene,
   () => (lab.scene.lights.length > 0 ? ['lights', view.light, 'frame'] : null));
 const lesson = lessonView(byId('lesson'));
-const overlay = new Overlay(overlayCanvas, new OverlayMeshes(assets, () => { scheduleOverlay(); }));
+const overlayMeshes = new OverlayMeshes(assets, () => { scheduleOverlay(); });
+const overlay = new Overlay(overlayCanvas, overlayMeshes);
 
 /**
  * The one way a whole scene is opened (links, presets, files, the JSON editor, the automation
@@ -235,7 +240,7 @@ function scheduleOverlay(): void {
   overlayFrame = requestAnimationFrame(() => {
     overlayFrame = 0;
     const rect = canvas.getBoundingClientRect();
-    overlay.draw(lab.scene, { ...overlayOptions, selected: view.light }, rect.width, rect.height);
+    overlay.draw(lab.scene, { ...overlayOptions, selected: view.light, probe: probeMarks }, rect.width, rect.height);
     byId('overlay-note').textContent = overlay.truncated.length > 0 ? `Shown: ${overlay.truncated.join('; ')}.` : '';
   });
 }
@@ -253,10 +258,15 @@ attachOrbit(viewBox, {
   end: (gesture) => { editor.end(gesture); },
   home: () => { editor.set(['camera'], session.opened.camera, null); },
   click: (x, y) => {
-    const light = overlay.lightAt(x, y, canvas.getBoundingClientRect().width / lab.scene.viewport.width);
-    if (light === null) return;
-    editor.select({ light });
-    tell(`GL_LIGHT${light} selected: its controls are first on the right.`);
+    const zoom = canvas.getBoundingClientRect().width / lab.scene.viewport.width;
+    const light = overlay.lightAt(x, y, zoom);
+    if (light !== null) {
+      editor.select({ light });
+      if (side !== 'controls') showSide('controls');
+      tell(`GL_LIGHT${light} selected: its controls are first on the right.`);
+      return;
+    }
+    if (!probeAt(x / zoom, y / zoom)) tell('Nothing is drawn there: click an object to see the equation at a vertex.');
   },
 });
 viewBox.addEventListener('keydown', (event) => {
@@ -269,6 +279,15 @@ viewBox.addEventListener('keydown', (event) => {
   tell(`GL_LIGHT${light} selected.`);
 });
 byId<HTMLButtonElement>('reset-view').addEventListener('click', () => { editor.set(['camera'], session.opened.camera, null); });
+
+const imageViews = views(renderer, canvas, byId<HTMLCanvasElement>('view-canvas'), byId<HTMLSelectElement>('view-mode'),
+  byId('view-caption'), byId('split-divider'), {
+    scene: () => lab.scene,
+    move: (k, to) => { editor.set(['objects'], moved(lab.scene.objects, k, to), null); },
+    setDepthTest: (on) => { editor.set(['depth_test'], on, null); },
+  });
+lab.onSceneChanged(() => { imageViews.update(); });
+window.addEventListener('resize', () => { imageViews.update(); });
 
 // ---------------------------------------------------------------- links, presets, files
 
@@ -399,29 +418,105 @@ byId<HTMLButtonElement>('reset-json').addEventListener('click', () => {
 
 const code = codeView(byId('side-code'), editor, (scene) => openScene(scene, 'The program\'s scene cannot be opened', null));
 lab.onSceneChanged(() => { code.sceneChanged(); });
-const sideTabs = [byId<HTMLButtonElement>('tab-controls'), byId<HTMLButtonElement>('tab-code')];
-function showSide(which: 'controls' | 'code'): void {
-  for (const tab of sideTabs) {
-    const on = tab.id === `tab-${which}`;
+type Side = 'controls' | 'code' | 'probe';
+const SIDES: readonly Side[] = ['controls', 'code', 'probe'];
+const sideTabs = SIDES.map((side) => byId<HTMLButtonElement>(`tab-${side}`));
+let side: Side = 'controls';
+function showSide(which: Side): void {
+  side = which;
+  sideTabs.forEach((tab, n) => {
+    const on = SIDES[n] === which;
     tab.setAttribute('aria-selected', on ? 'true' : 'false');
     tab.tabIndex = on ? 0 : -1;
     byId(tab.getAttribute('aria-controls') ?? '').hidden = !on;
-  }
+  });
   byId('panels').closest('main')?.classList.toggle('code-open', which === 'code');
   code.setShown(which === 'code');
   layoutCanvas();
-  scheduleOverlay();
+  showProbe();
 }
 sideTabs.forEach((tab, n) => {
-  tab.addEventListener('click', () => { showSide(n === 0 ? 'controls' : 'code'); });
+  tab.addEventListener('click', () => { showSide(SIDES[n] as Side); });
   tab.addEventListener('keydown', (event) => {
-    if (event.key !== 'ArrowRight' && event.key !== 'ArrowLeft') return;
+    const by = { ArrowRight: 1, ArrowLeft: -1 }[event.key];
+    if (by === undefined) return;
     event.preventDefault();
-    const other = sideTabs[1 - n] as HTMLButtonElement;
-    showSide(n === 0 ? 'code' : 'controls');
-    other.focus();
+    const next = (n + by + SIDES.length) % SIDES.length;
+    showSide(SIDES[next] as Side);
+    sideTabs[next]?.focus();
   });
 });
+
+// ---------------------------------------------------------------- the equation at a vertex
+
+/** where the probe is (image pixels): what the image shows there is explained again after every change; null: none */
+let probed: { x: number; y: number } | null = null;
+let probeMarks: { at: [number, number]; marks: ProbeMark[] } | null = null;
+/** the keyboard's probe cursor (image pixels), while P is on */
+let probeCursor: [number, number] | null = null;
+
+/** Probe what the image shows at (x, y), image pixels. */
+function probeAt(x: number, y: number): boolean {
+  const picked = pick(lab.scene, overlayMeshes.objects(lab.scene), x, y);
+  if (picked === null) return false;
+  probed = { x, y };
+  if (side !== 'probe') showSide('probe');
+  else showProbe();
+  return true;
+}
+
+/** The table and the vectors of the probed vertex, for the scene as it is now. */
+function showProbe(): void {
+  const box = byId('probe');
+  const empty = byId('probe-empty');
+  probeMarks = null;
+  if (probed !== null && side === 'probe') {
+    const scene = lab.scene;
+    const objects = overlayMeshes.objects(scene);
+    const picked = pick(scene, objects, probed.x, probed.y);
+    const o = picked === null ? undefined : objects.find((ob) => ob.object === scene.objects[picked.object]);
+    if (picked !== null && o !== undefined) {
+      const e = explain(scene, o, picked);
+      box.replaceChildren(probeTable(e, scene));
+      probeMarks = { at: picked.at, marks: probeVectors(e, scene) };
+      empty.hidden = true;
+    } else {
+      box.replaceChildren(h('p', { class: 'hint' }, 'Nothing is drawn where the probe is now.'));
+    }
+  }
+  scheduleOverlay();
+}
+lab.onSceneChanged(() => { if (side === 'probe') showProbe(); });
+
+viewBox.addEventListener('keydown', (event) => {
+  if (event.ctrlKey || event.metaKey || event.altKey) return;
+  const { width, height } = lab.scene.viewport;
+  if (event.key === 'p' || event.key === 'P') {
+    event.preventDefault();
+    probeCursor = probeCursor === null ? [width / 2, height / 2] : null;
+    if (probeCursor !== null) {
+      if (!probeAt(...probeCursor)) tell('Nothing is drawn under the probe: move it with the arrow keys.');
+      tell('Probe: the arrow keys move it (Shift: faster), P or Escape ends.');
+    }
+    return;
+  }
+  if (probeCursor === null) return;
+  const arrows: Record<string, [number, number]> = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, -1], ArrowDown: [0, 1] };
+  const arrow = arrows[event.key];
+  if (event.key === 'Escape') {
+    probeCursor = null;
+    event.preventDefault();
+  } else if (arrow !== undefined) {
+    const step = event.shiftKey ? 24 : 6;
+    probeCursor = [Math.min(width - 1, Math.max(0, probeCursor[0] + arrow[0] * step)),
+      Math.min(height - 1, Math.max(0, probeCursor[1] + arrow[1] * step))];
+    event.preventDefault();
+    event.stopImmediatePropagation();  // the arrows move the probe, not the camera
+    probed = { x: probeCursor[0], y: probeCursor[1] };
+    if (side !== 'probe') showSide('probe');
+    else showProbe();
+  }
+}, { capture: true });
 
 // ---------------------------------------------------------------- the comparison with the service
 

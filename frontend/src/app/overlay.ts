@@ -12,6 +12,7 @@ import { buildMesh, meshKey } from '../meshes/build';
 import type { FilledScene } from '../scene';
 import { lightGizmos, vertexNormals, wireframe, type LightGizmo, type OverlayObject, type Point2, type Segments } from './gizmos';
 import { lightName } from './gl-call';
+import type { ProbeMark } from './probe-view';
 
 export interface OverlayOptions {
   gizmos: boolean;
@@ -19,6 +20,8 @@ export interface OverlayOptions {
   wireframe: boolean;
   /** the selected light, drawn bolder */
   selected: number;
+  /** the probed vertex and its vectors (n, V, each light's L and h, a spot's direction), or null */
+  probe: { at: Point2; marks: ProbeMark[] } | null;
 }
 
 const MAX_WIRE_TRIANGLES = 150_000;
@@ -53,6 +56,10 @@ export class OverlayMeshes {
     for (const key of this.built.keys()) if (!wanted.has(key)) this.built.delete(key);
     return out;
   }
+}
+
+function bounds(scene: FilledScene): { width: number; height: number } {
+  return { width: scene.viewport.width, height: scene.viewport.height };
 }
 
 function css(color: readonly number[], alpha = 1): string {
@@ -103,9 +110,9 @@ export class Overlay {
         if (normals.truncated) this.truncated.push(`normals: the first ${MAX_NORMALS.toLocaleString('en')} vertices`);
       }
     }
+    if (options.probe !== null) this.probe(options.probe, px, bounds(scene));
     const gizmos = options.gizmos ? lightGizmos(scene) : [];
-    const bounds = { width: scene.viewport.width, height: scene.viewport.height };
-    for (const g of gizmos) this.gizmo(g, g.light === options.selected, px, bounds);
+    for (const g of gizmos) this.gizmo(g, g.light === options.selected, px, bounds(scene));
     this.drawn = gizmos;
     this.canvas.dataset.gizmos = JSON.stringify(gizmos.map((g) => ({ light: g.light, kind: g.kind, anchor: g.anchor,
       head: g.head, edge: g.edge, lines: g.lines.length })));
@@ -153,6 +160,29 @@ export class Overlay {
       ctx.lineWidth = w;
       ctx.stroke();
     }
+  }
+
+  /** The probed vertex: a ring, and its vectors as arrows with their names. */
+  private probe(probe: { at: Point2; marks: ProbeMark[] }, px: (n: number) => number,
+    box: { width: number; height: number }): void {
+    const ctx = this.ctx;
+    for (const m of probe.marks) {
+      this.stroke([[m.from, m.to]], m.color, px(1.6), px);
+      const angle = Math.atan2(m.to[1] - m.from[1], m.to[0] - m.from[0]);
+      const size = px(7);
+      const wing = (a: number): Point2 => [m.to[0] - size * Math.cos(angle + a), m.to[1] - size * Math.sin(angle + a)];
+      this.stroke([[wing(0.5), m.to, wing(-0.5)]], m.color, px(1.6), px);
+      this.label(m.label, m.to[0] + px(3), m.to[1] - px(3), false, px, box);
+    }
+    const [x, y] = probe.at;
+    ctx.beginPath();
+    ctx.arc(x, y, px(5), 0, 2 * Math.PI);
+    ctx.lineWidth = px(2.5);
+    ctx.strokeStyle = 'rgba(0, 0, 0, 0.85)';
+    ctx.stroke();
+    ctx.lineWidth = px(1.5);
+    ctx.strokeStyle = '#ffd84d';
+    ctx.stroke();
   }
 
   /** A label with a dark halo, kept inside the image. */

@@ -18,3 +18,12 @@ export const NORMALS = { as_they_are: 0, normalize: 1, rescale: 2 } as const;
 export function defines(prefix: string, table: Readonly<Record<string, number>>): string {
   return Object.entries(table).map(([key, value]) => `#define ${prefix}_${key.toUpperCase()} ${value}`).join('\n');
 }
+
+/** The parts of the equation a view draws (`u_terms`): the image itself draws them all. */
+export const TERMS = { emission: 1, global_ambient: 2, ambient: 4, diffuse: 8, specular: 16 } as const;
+export const ALL_TERMS = 31;
+/** Every light counted (`u_light_set`, bit i: GL_LIGHTi). */
+export const ALL_LIGHTS = 255;
+
+/** What a fragment writes (`u_output`): its color, its depth packed in 24 bits, or its object's index + 1. */
+export const OUTPUT = { color: 0, depth: 1, ids: 2 } as const;

@@ -14,7 +14,7 @@ import { AssetLoader, buildMesh, meshKey, type Mesh } from '../meshes/build';
 import type { FilledColorMaterial, FilledScene, MeshSpec } from '../scene';
 import { SceneError } from '../scene';
 import { compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, viewMatrix } from '../transforms';
-import { COLOR_MATERIAL, MAX_LIGHTS, NORMALS } from './constants';
+import { ALL_LIGHTS, ALL_TERMS, COLOR_MATERIAL, MAX_LIGHTS, NORMALS, OUTPUT } from './constants';
 import { ATTRIBUTES, createGeometry, deleteGeometry, type Geometry } from './geometry';
 import { createProgramInfo, setUniforms, type ProgramInfo, type UniformValue } from './program';
 import { shaderSource, VARIANTS, variantFor, type Variant } from './shaders';
@@ -41,6 +41,19 @@ export function fitCanvas(canvas: HTMLCanvasElement, width: number, height: numb
   if (canvas.height !== height) canvas.height = height;
 }
 
+/**
+ * What a frame draws. The image is the scene as it is (every term, every light, in color); the
+ * lab's views draw it per vertex or per fragment whatever the scene says, one part of the equation
+ * (`terms`, TERMS bits), some lights (`lights`, bit i: GL_LIGHTi), or each fragment's depth (24 bits
+ * in RGB) or object (its index + 1 in red).
+ */
+export interface View {
+  lighting?: 'scene' | 'per-vertex' | 'per-fragment';
+  terms?: number;
+  lights?: number;
+  output?: keyof typeof OUTPUT;
+}
+
 export class WebGLUnavailable extends Error {
   override name = 'WebGLUnavailable';
 }
@@ -62,6 +75,8 @@ export class Renderer {
   private readonly programs = new Map<Variant, ProgramInfo>();
   private readonly geometry = new Map<string, Geometry>();
   private readonly assets: AssetLoader;
+  /** the offscreen framebuffer the views are drawn into (never the canvas's) */
+  private offscreen: { fbo: WebGLFramebuffer; color: WebGLRenderbuffer; depth: WebGLRenderbuffer; width: number; height: number } | null = null;
 
   constructor(readonly canvas: HTMLCanvasElement, assets = new AssetLoader()) {
     const gl = canvas.getContext('webgl2', CONTEXT_ATTRIBUTES);
@@ -123,15 +138,69 @@ export class Renderer {
     return scene.objects.reduce((n, o) => n + (o.visible ? this.geometry.get(keyOf(o.mesh))?.triangleCount ?? 0 : 0), 0);
   }
 
-  /** Draw one frame of `scene` (prepared). */
+  /** Draw one frame of `scene` (prepared) into the canvas: the image. */
   draw(scene: FilledScene): void {
     const started = performance.now();
+    fitCanvas(this.canvas, scene.viewport.width, scene.viewport.height);
+    this.render(scene, {});
+    this.stats.frames++;
+    this.stats.lastFrameMs = performance.now() - started;
+  }
+
+  /**
+   * Draw a view of `scene` (prepared) offscreen, never into the canvas, and read it back:
+   * (height * width * 4) RGBA bytes, row 0 at the top.
+   */
+  drawView(scene: FilledScene, view: View): Uint8Array {
     const gl = this.gl;
     const { width, height } = scene.viewport;
-    fitCanvas(this.canvas, width, height);
+    const target = this.framebuffer(width, height);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, target);
+    try {
+      this.render(scene, view);
+      const pixels = new Uint8Array(width * height * 4);
+      gl.readPixels(0, 0, width, height, gl.RGBA, gl.UNSIGNED_BYTE, pixels);
+      const flipped = new Uint8Array(pixels.length);
+      const row = width * 4;
+      for (let y = 0; y < height; y++) flipped.set(pixels.subarray((height - 1 - y) * row, (height - y) * row), y * row);
+      return flipped;
+    } finally {
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    }
+  }
 
+  private framebuffer(width: number, height: number): WebGLFramebuffer {
+    const gl = this.gl;
+    const o = this.offscreen;
+    if (o !== null && o.width === width && o.height === height) return o.fbo;
+    if (o !== null) {
+      gl.deleteFramebuffer(o.fbo);
+      gl.deleteRenderbuffer(o.color);
+      gl.deleteRenderbuffer(o.depth);
+    }
+    const fbo = gl.createFramebuffer();
+    const color = gl.createRenderbuffer();
+    const depth = gl.createRenderbuffer();
+    gl.bindRenderbuffer(gl.RENDERBUFFER, color);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, width, height);
+    gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
+    gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT24, width, height);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, color);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    this.offscreen = { fbo, color, depth, width, height };
+    return fbo;
+  }
+
+  /** The frame itself, into whatever framebuffer is bound. */
+  private render(scene: FilledScene, view: View): void {
+    const gl = this.gl;
+    const { width, height } = scene.viewport;
+    const output = OUTPUT[view.output ?? 'color'];
     gl.viewport(0, 0, width, height);
-    const [r, g, b] = scene.clear_color.map(to8bitLevel) as [number, number, number];
+    const [r, g, b] = output === OUTPUT.depth ? [1, 1, 1] : output === OUTPUT.ids ? [0, 0, 0]
+      : scene.clear_color.map(to8bitLevel) as [number, number, number];
     gl.clearColor(r, g, b, 1);
     gl.clearDepth(1);
     gl.depthFunc(gl.LESS);
@@ -149,18 +218,26 @@ export class Renderer {
     gl.frontFace(scene.front_face === 'ccw' ? gl.CCW : gl.CW);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
 
-    const info = this.program(variantFor(scene));
+    const lighting = view.lighting ?? 'scene';
+    const info = this.program(variantFor(lighting === 'scene' ? scene
+      : { ...scene, per_fragment_lighting: lighting === 'per-fragment' }));
     gl.useProgram(info.program);
-    const view = viewMatrix(scene);
-    setUniforms(info, this.sceneUniforms(scene, view));
+    const viewMatrixNow = viewMatrix(scene);
+    setUniforms(info, {
+      ...this.sceneUniforms(scene, viewMatrixNow),
+      u_terms: view.terms ?? ALL_TERMS,
+      u_light_set: view.lights ?? ALL_LIGHTS,
+      u_output: output,
+    });
 
-    for (const obj of scene.objects) {
+    for (const [k, obj] of scene.objects.entries()) {
       if (!obj.visible) continue;
       const geometry = this.geometry.get(keyOf(obj.mesh));
       if (geometry === undefined) throw new Error('draw: the scene is not prepared');
       if (geometry.indexCount === 0) continue;
-      const modelview = multiply(view, compose(obj.transform));
+      const modelview = multiply(viewMatrixNow, compose(obj.transform));
       setUniforms(info, {
+        u_object: k + 1,
         u_modelview: modelview,
         u_normal_matrix: normalMatrix(modelview),
         u_rescale_factor: rescaleFactor(modelview),
@@ -173,8 +250,6 @@ export class Renderer {
       this.stats.drawCalls++;
     }
     gl.bindVertexArray(null);
-    this.stats.frames++;
-    this.stats.lastFrameMs = performance.now() - started;
   }
 
   /** The uniforms that are the same for every object of the frame. */

@@ -7,7 +7,7 @@
 import { common, version } from './chunks/common';
 import * as eq from './chunks/lighting';
 import { gouraudFragment, gouraudVertex, phongFragment, phongVertex, pixelCenter } from './chunks/main';
-import { lightModelPars, lightsPars, materialPars, transformPars } from './chunks/pars';
+import { lightModelPars, lightsPars, materialPars, outputPars, transformPars, viewPars } from './chunks/pars';
 
 export type Variant = 'gouraud-smooth' | 'gouraud-flat' | 'per-fragment';
 
@@ -20,7 +20,7 @@ export interface ShaderSource {
 
 /** The lighting equation's chunks, in dependency order. */
 const EQUATION = [
-  lightsPars, materialPars, lightModelPars,
+  lightsPars, materialPars, lightModelPars, viewPars,
   eq.vertexToLight, eq.attenuation, eq.spotEffect, eq.halfVector, eq.terms, eq.lightPoint,
 ];
 
@@ -34,14 +34,14 @@ export function shaderSource(variant: Variant): ShaderSource {
   if (variant === 'per-fragment') {
     return {
       vertex: assemble({}, [transformPars, phongVertex]),
-      fragment: assemble({}, [...EQUATION, pixelCenter, phongFragment]),
+      fragment: assemble({}, [...EQUATION, outputPars, pixelCenter, phongFragment]),
     };
   }
   const smooth = variant === 'gouraud-smooth';
   const shade = { SHADE: smooth ? 'smooth' : 'flat', SMOOTH: smooth ? '1' : '0' };
   return {
     vertex: assemble(shade, [transformPars, ...EQUATION, gouraudVertex]),
-    fragment: assemble(shade, [pixelCenter, gouraudFragment]),
+    fragment: assemble(shade, [outputPars, pixelCenter, gouraudFragment]),
   };
 }
 

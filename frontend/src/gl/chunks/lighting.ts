@@ -67,9 +67,12 @@ vec3 specularTerm(float nDotL, float nDotH, Material mat, Light light) {
   return factor * (mat.specular.rgb * light.specular.rgb);
 }
 
-// e_cm + a_cm * a_cs
+// e_cm + a_cm * a_cs (a view of the lab's may leave either out)
 vec3 sceneColor(Material mat, LightModel lightModel) {
-  return mat.emission.rgb + mat.ambient.rgb * lightModel.ambient.rgb;
+  vec3 color = vec3(0.0);
+  if (shown(TERM_EMISSION)) color += mat.emission.rgb;
+  if (shown(TERM_GLOBAL_AMBIENT)) color += mat.ambient.rgb * lightModel.ambient.rgb;
+  return color;
 }
 `;
 
@@ -80,12 +83,14 @@ struct LitColor {
 };
 
 // The lit color of one point: P its eye position, n its eye normal (as the normalize mode left it).
+// color = e_cm + a_cm * a_cs + sum over lights of att * spot * (ambient + diffuse + specular); a view
+// of the lab's may leave terms or lights out (shown, counted), the image never does.
 LitColor lightPoint(vec3 P, vec3 n, Material mat) {
   bool separate = u_light_model.separate_specular;
   vec3 primary = sceneColor(mat, u_light_model);
   vec3 secondary = vec3(0.0);
   for (int i = 0; i < MAX_LIGHTS; i++) {
-    if (!u_lights[i].enabled) continue;
+    if (!u_lights[i].enabled || !counted(i)) continue;
     Light light = u_lights[i];
     float d;
     bool directional;
@@ -94,8 +99,12 @@ LitColor lightPoint(vec3 P, vec3 n, Material mat) {
     vec3 h = halfVector(L, P, u_light_model.local_viewer);
     float nDotL = dot(n, L);
     float nDotH = dot(n, h);
+    vec3 ambientAndDiffuse = vec3(0.0);
+    if (shown(TERM_AMBIENT)) ambientAndDiffuse += ambientTerm(mat, light);
+    if (shown(TERM_DIFFUSE)) ambientAndDiffuse += diffuseTerm(nDotL, mat, light);
+    primary += attSpot * ambientAndDiffuse;
+    if (!shown(TERM_SPECULAR)) continue;
     vec3 specular = specularTerm(nDotL, nDotH, mat, light);
-    primary += attSpot * (ambientTerm(mat, light) + diffuseTerm(nDotL, mat, light));
     if (separate) secondary += attSpot * specular;
     else primary += attSpot * specular;
   }

@@ -62,7 +62,7 @@ void main() {
   secondary = atPixelCenter(secondary);
 #endif
   // the color sum: the secondary (separate specular) color is added after interpolation
-  fragColor = vec4(clamp(primary.rgb + secondary, 0.0, 1.0), 1.0);
+  fragColor = fragmentOutput(clamp(primary.rgb + secondary, 0.0, 1.0));
 }
 `;
 
@@ -118,6 +118,6 @@ void main() {
   LitColor lit;
   if (useBack) lit = lightPoint(P, -N, materialTerms(u_material[1], u_color_material_mode[1], color));
   else lit = lightPoint(P, N, materialTerms(u_material[0], u_color_material_mode[0], color));
-  fragColor = vec4(clamp(lit.primary.rgb + lit.secondary, 0.0, 1.0), 1.0);
+  fragColor = fragmentOutput(clamp(lit.primary.rgb + lit.secondary, 0.0, 1.0));
 }
 `;

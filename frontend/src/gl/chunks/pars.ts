@@ -2,7 +2,7 @@
  * The uniforms of the fixed-function state, as structs whose fields are the scene format's
  * (lights[i], material, light_model), placed in eye coordinates on the CPU.
  */
-import { COLOR_MATERIAL, defines, NORMALS } from '../constants';
+import { COLOR_MATERIAL, defines, NORMALS, OUTPUT, TERMS } from '../constants';
 
 /** GL_LIGHT0..7: u_lights[i] is scene.lights[i] (disabled or absent: enabled = false). */
 export const lightsPars = /* glsl */ `
@@ -76,5 +76,43 @@ vec3 eyeNormal(vec3 normal) {
   if (u_normal_mode == NORMALS_NORMALIZE) return unit(n);
   if (u_normal_mode == NORMALS_RESCALE) return n * u_rescale_factor;
   return n;
+}
+`;
+
+/**
+ * What is drawn: the lab's views draw one part of the equation (`u_terms`), some lights
+ * (`u_light_set`), or the depth or the object of each fragment (`u_output`); the image itself draws
+ * every term of every light, in color.
+ */
+export const viewPars = /* glsl */ `
+uniform int u_terms;      // TERM_* bits
+uniform int u_light_set;  // bit i: GL_LIGHTi
+
+${defines('TERM', TERMS)}
+
+bool shown(int term) {
+  return (u_terms & term) != 0;
+}
+
+bool counted(int light) {
+  return (u_light_set & (1 << light)) != 0;
+}
+`;
+
+/** The fragment's output: its color, or its depth or object for the buffer views. */
+export const outputPars = /* glsl */ `
+uniform int u_output;    // OUTPUT_*
+uniform float u_object;  // the object's index + 1 (the ids view)
+
+${defines('OUTPUT', OUTPUT)}
+
+// depth: z_w in 24 bits, high byte in red; ids: the object in red
+vec4 fragmentOutput(vec3 color) {
+  if (u_output == OUTPUT_DEPTH) {
+    uint z = uint(clamp(gl_FragCoord.z, 0.0, 1.0) * 16777215.0 + 0.5);
+    return vec4(float(z >> 16u) / 255.0, float((z >> 8u) & 255u) / 255.0, float(z & 255u) / 255.0, 1.0);
+  }
+  if (u_output == OUTPUT_IDS) return vec4(u_object / 255.0, 0.0, 0.0, 1.0);
+  return vec4(color, 1.0);
 }
 `;

@@ -13,6 +13,7 @@
 import { placeLight } from '../lighting';
 import type { Mesh } from '../meshes/build';
 import type { FilledObject, FilledScene, Vec3 } from '../scene';
+import { add, cross, length, scale, sub, unit } from '../vectors';
 import { compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, transformPoint, viewMatrix, type Mat4 } from '../transforms';
 
 export type Point2 = [number, number];
@@ -37,6 +38,8 @@ export interface LightGizmo {
 }
 
 const EDGE_INSET = 14;
+/** a directional light's arrow: from the point looked at towards the light, this many view distances long */
+export const ARROW_LENGTH = 0.45;
 
 /**
  * The point just inside an image `width` x `height` on the way from its centre towards `toward`
@@ -133,12 +136,6 @@ function projectPolyline(points: Vec3[], pr: Projector): Point2[][] {
   return pieces;
 }
 
-const sub = (a: Vec3, b: Vec3): Vec3 => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-const add = (a: Vec3, b: Vec3): Vec3 => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
-const mul = (a: Vec3, k: number): Vec3 => [a[0] * k, a[1] * k, a[2] * k];
-const len = (a: Vec3): number => Math.hypot(a[0], a[1], a[2]);
-const unit = (a: Vec3): Vec3 => mul(a, 1 / len(a));
-const cross = (a: Vec3, b: Vec3): Vec3 => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
 
 /** Two unit vectors perpendicular to unit `a` and to each other. */
 function basis(a: Vec3): [Vec3, Vec3] {
@@ -157,12 +154,12 @@ export function spotCone(apex: Vec3, axis: Vec3, cutoffDegrees: number, slant: n
   const a = unit(axis);
   const [b1, b2] = basis(a);
   const c = (cutoffDegrees * Math.PI) / 180;
-  const centre = add(apex, mul(a, slant * Math.cos(c)));
+  const centre = add(apex, scale(a, slant * Math.cos(c)));
   const r = slant * Math.sin(c);
   const rim: Vec3[] = [];
   for (let n = 0; n <= segments; n++) {
     const t = (2 * Math.PI * n) / segments;
-    rim.push(add(centre, add(mul(b1, r * Math.cos(t)), mul(b2, r * Math.sin(t)))));
+    rim.push(add(centre, add(scale(b1, r * Math.cos(t)), scale(b2, r * Math.sin(t)))));
   }
   const sides = [0, 1, 2, 3].map((q) => [apex, rim[(q * segments) / 4] as Vec3]);
   return { rim, sides };
@@ -175,7 +172,7 @@ function rgb01(c: readonly number[]): [number, number, number] {
 
 /** The distance from eye to center: the scale of the scene as the viewer sees it. */
 function viewDistance(scene: FilledScene): number {
-  return len(sub(scene.camera.eye, scene.camera.center)) || 1;
+  return length(sub(scene.camera.eye, scene.camera.center)) || 1;
 }
 
 /** The gizmo of every enabled light of `scene`. */
@@ -191,8 +188,8 @@ export function lightGizmos(scene: FilledScene): LightGizmo[] {
     const [x, y, z, w] = placed.position;
     const color = rgb01(light.diffuse);
     if (w === 0) {
-      const toLight = len([x, y, z]) > 0 ? unit([x, y, z]) : ([0, 0, 1] as Vec3);
-      const tail = add(target, mul(toLight, 0.45 * d));
+      const toLight = length([x, y, z]) > 0 ? unit([x, y, z]) : ([0, 0, 1] as Vec3);
+      const tail = add(target, scale(toLight, ARROW_LENGTH * d));
       const pieces = projectPolyline([tail, target], pr);
       const anchor = tail[2] <= pr.nearZ ? pr.project(tail) : null;
       out.push({ light: i, kind: 'directional', color, anchor, lines: pieces,
@@ -205,9 +202,9 @@ export function lightGizmos(scene: FilledScene): LightGizmo[] {
       out.push({ light: i, kind: 'point', color, anchor, lines: [], head: null, edge: edgeOf(p, anchor, scene) });
       return;
     }
-    const slant = Math.min(Math.max(0.6 * len(sub(target, p)), 0.2 * d), 1.2 * d);
+    const slant = Math.min(Math.max(0.6 * length(sub(target, p)), 0.2 * d), 1.2 * d);
     const cone = spotCone(p, placed.spot_direction, light.spot_cutoff, slant);
-    const axisEnd = add(p, mul(unit(placed.spot_direction), slant));
+    const axisEnd = add(p, scale(unit(placed.spot_direction), slant));
     const lines = [
       ...projectPolyline(cone.rim, pr),
       ...cone.sides.flatMap((side) => projectPolyline(side, pr)),
@@ -300,13 +297,13 @@ export function wireframe(scene: FilledScene, objects: OverlayObject[], maxTrian
 /**
  * The normal at every vertex of the visible objects as the lighting sees it: the object normal
  * times the normal matrix, then GL_NORMALIZE (unit length) or GL_RESCALE_NORMAL (times f) as the
- * scene says, drawn `scale` x its length from the eye-space vertex. At most `maxVertices` in all.
+ * scene says, drawn `size` x its length from the eye-space vertex. At most `maxVertices` in all.
  */
 export function vertexNormals(scene: FilledScene, objects: OverlayObject[], maxVertices: number):
 { segments: Segments; truncated: boolean } {
   const view = viewMatrix(scene);
   const list = new SegmentList(projector(scene));
-  const scale = 0.06 * viewDistance(scene);
+  const size = 0.06 * viewDistance(scene);
   let budget = maxVertices;
   let truncated = false;
   for (const { object, mesh } of objects) {
@@ -325,10 +322,10 @@ export function vertexNormals(scene: FilledScene, objects: OverlayObject[], maxV
         (N[1] as number) * nx + (N[4] as number) * ny + (N[7] as number) * nz,
         (N[2] as number) * nx + (N[5] as number) * ny + (N[8] as number) * nz,
       ];
-      if (scene.normalize) n = len(n) > 0 ? unit(n) : n;
-      else n = mul(n, f);
+      if (scene.normalize) n = length(n) > 0 ? unit(n) : n;
+      else n = scale(n, f);
       const p = vertex(e, v);
-      list.add(p, add(p, mul(n, scale)));
+      list.add(p, add(p, scale(n, size)));
     }
     budget -= take;
   }

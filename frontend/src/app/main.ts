@@ -18,8 +18,11 @@ import { Lab } from './lab';
 import { lessonView } from './lesson';
 import { Notices } from './notices';
 import { h, moved } from './dom';
+import { lightName } from './gl-call';
 import { decodeSceneLink, encodeSceneLink, sceneParam } from './links';
-import { attachOrbit } from './orbit-input';
+import { cameraFigure } from './observer';
+import { ObserverView } from './observer-view';
+import { attachOrbit, type OrbitTarget } from './orbit-input';
 import { Overlay, OverlayMeshes } from './overlay';
 import { explain, pick } from './probe';
 import { probeTable, probeVectors, type ProbeMark } from './probe-view';
@@ -240,7 +243,14 @@ function scheduleOverlay(): void {
   overlayFrame = requestAnimationFrame(() => {
     overlayFrame = 0;
     const rect = canvas.getBoundingClientRect();
-    overlay.draw(lab.scene, { ...overlayOptions, selected: view.light, probe: probeMarks }, rect.width, rect.height);
+    if (imageViews.mode() === 'observer') {
+      // the observer's image: its gizmos and the scene's camera, each light named with its frame
+      const observed = observer.observed();
+      overlay.draw(observed, { ...overlayOptions, selected: view.light, probe: null, camera: cameraFigure(lab.scene, observed),
+        lightLabel: (i) => `${lightName(i)} · ${lab.scene.lights[i]?.frame ?? ''}` }, rect.width, rect.height);
+    } else {
+      overlay.draw(lab.scene, { ...overlayOptions, selected: view.light, probe: probeMarks }, rect.width, rect.height);
+    }
     byId('overlay-note').textContent = overlay.truncated.length > 0 ? `Shown: ${overlay.truncated.join('; ')}.` : '';
   });
 }
@@ -251,12 +261,19 @@ for (const option of ['gizmos', 'normals', 'wireframe'] as const) {
   box.addEventListener('change', () => { overlayOptions[option] = box.checked; scheduleOverlay(); });
 }
 
-attachOrbit(viewBox, {
+const imageScale = (): { imageHeight: number; cssHeight: number } =>
+  ({ imageHeight: lab.scene.viewport.height, cssHeight: canvas.getBoundingClientRect().height });
+/** The scene's camera, orbited from the image (or from the camera's image in the observer's view). */
+const cameraTarget: OrbitTarget = {
   camera: () => lab.scene.camera,
-  scale: () => ({ imageHeight: lab.scene.viewport.height, cssHeight: canvas.getBoundingClientRect().height }),
+  scale: imageScale,
   set: (camera, gesture) => { editor.set(['camera'], camera, gesture); },
   end: (gesture) => { editor.end(gesture); },
   home: () => { editor.set(['camera'], session.opened.camera, null); },
+  click: () => undefined,
+};
+const imageTarget: OrbitTarget = {
+  ...cameraTarget,
   click: (x, y) => {
     const zoom = canvas.getBoundingClientRect().width / lab.scene.viewport.width;
     const light = overlay.lightAt(x, y, zoom);
@@ -268,7 +285,25 @@ attachOrbit(viewBox, {
     }
     if (!probeAt(x / zoom, y / zoom)) tell('Nothing is drawn there: click an object to see the equation at a vertex.');
   },
+};
+const observer = new ObserverView({
+  scene: () => lab.scene,
+  opened: () => session.opened,
+  moved: () => { imageViews.update(); scheduleOverlay(); },
+  scale: imageScale,
+  lightAt: (x, y) => overlay.lightAt(x, y, canvas.getBoundingClientRect().width / lab.scene.viewport.width),
+  selectLight: (light) => { editor.select({ light }); },
+  setPosition: (light, position, gesture) => { editor.set(['lights', light, 'position'], position, gesture); },
+  end: (gesture) => { editor.end(gesture); },
+  tell,
 });
+attachOrbit(viewBox, () => (imageViews.mode() === 'observer' ? observer.target : imageTarget));
+// the camera's image in the observer's view orbits the camera; the image around it must not see those events
+const inset = byId('observer-inset');
+attachOrbit(inset, cameraTarget);
+for (const type of ['pointerdown', 'pointermove', 'pointerup', 'pointercancel', 'wheel', 'keydown', 'contextmenu']) {
+  inset.addEventListener(type, (event) => { event.stopPropagation(); });
+}
 viewBox.addEventListener('keydown', (event) => {
   // 0-7 on the image: select GL_LIGHT0-7
   if (event.ctrlKey || event.metaKey || event.altKey || !/^[0-7]$/.test(event.key)) return;
@@ -281,11 +316,18 @@ viewBox.addEventListener('keydown', (event) => {
 byId<HTMLButtonElement>('reset-view').addEventListener('click', () => { editor.set(['camera'], session.opened.camera, null); });
 
 const imageViews = views(renderer, canvas, byId<HTMLCanvasElement>('view-canvas'), byId<HTMLSelectElement>('view-mode'),
-  byId('view-caption'), byId('split-divider'), {
+  byId('view-caption'), byId('split-divider'), byId<HTMLCanvasElement>('observer-inset'), {
     scene: () => lab.scene,
     move: (k, to) => { editor.set(['objects'], moved(lab.scene.objects, k, to), null); },
     setDepthTest: (on) => { editor.set(['depth_test'], on, null); },
+    observed: () => observer.observed(),
+    resetObserver: () => { observer.reset(); },
   });
+byId('view-mode').addEventListener('change', () => {
+  probeCursor = null;
+  scheduleOverlay();
+  if (imageViews.mode() === 'observer') tell('The world from outside: drag to walk around, drag the camera\'s image to move the camera.');
+});
 lab.onSceneChanged(() => { imageViews.update(); });
 window.addEventListener('resize', () => { imageViews.update(); });
 
@@ -493,6 +535,10 @@ viewBox.addEventListener('keydown', (event) => {
   const { width, height } = lab.scene.viewport;
   if (event.key === 'p' || event.key === 'P') {
     event.preventDefault();
+    if (imageViews.mode() === 'observer') {
+      tell('The probe works on the camera\'s image: choose another view than the world from outside.');
+      return;
+    }
     probeCursor = probeCursor === null ? [width / 2, height / 2] : null;
     if (probeCursor !== null) {
       if (!probeAt(...probeCursor)) tell('Nothing is drawn under the probe: move it with the arrow keys.');

@@ -7,20 +7,12 @@
  * Pure functions of the camera; the pointer and keyboard handling is in orbit-input.ts.
  */
 import type { FilledCamera, Vec3 } from '../scene';
+import { add, cross, dot, length, scale, sub, unit } from '../vectors';
 
 const DEG = Math.PI / 180;
 /** the eye never comes closer than this to the up axis (gluLookAt needs up off the view direction) */
 const MIN_POLAR = 1 * DEG;
 
-function add(a: Vec3, b: Vec3): Vec3 { return [a[0] + b[0], a[1] + b[1], a[2] + b[2]]; }
-function sub(a: Vec3, b: Vec3): Vec3 { return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]; }
-function mul(a: Vec3, k: number): Vec3 { return [a[0] * k, a[1] * k, a[2] * k]; }
-function dot(a: Vec3, b: Vec3): number { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-function cross(a: Vec3, b: Vec3): Vec3 {
-  return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-}
-function length(a: Vec3): number { return Math.sqrt(dot(a, a)); }
-function unit(a: Vec3): Vec3 { return mul(a, 1 / length(a)); }
 
 /** Numbers as a person would type them: 6 decimals, so that links and the JSON stay readable. */
 function tidy(x: number): number {
@@ -39,15 +31,15 @@ export function orbit(camera: FilledCamera, azimuth: number, elevation: number):
   const offset = sub(camera.eye, camera.center);
   const d = length(offset);
   const vertical = dot(offset, up);
-  const horizontal = sub(offset, mul(up, vertical));
+  const horizontal = sub(offset, scale(up, vertical));
   if (length(horizontal) < 1e-12 * d) return camera;  // on the up axis: not a valid camera anyway
   const e1 = unit(horizontal);
   const e2 = cross(up, e1);
   const polar = Math.acos(Math.max(-1, Math.min(1, vertical / d)));
   const newPolar = Math.max(MIN_POLAR, Math.min(Math.PI - MIN_POLAR, polar - elevation * DEG));
   const phi = azimuth * DEG;
-  const around = add(mul(e1, Math.cos(phi)), mul(e2, Math.sin(phi)));
-  const newOffset = add(mul(up, d * Math.cos(newPolar)), mul(around, d * Math.sin(newPolar)));
+  const around = add(scale(e1, Math.cos(phi)), scale(e2, Math.sin(phi)));
+  const newOffset = add(scale(up, d * Math.cos(newPolar)), scale(around, d * Math.sin(newPolar)));
   return { ...camera, eye: tidy3(add(camera.center, newOffset)) };
 }
 
@@ -69,7 +61,7 @@ export function dolly(camera: FilledCamera, factor: number): FilledCamera {
   const offset = sub(camera.eye, camera.center);
   const d = length(offset);
   const next = Math.max(d * factor, 1e-3);
-  return { ...camera, eye: tidy3(add(camera.center, mul(offset, next / d))) };
+  return { ...camera, eye: tidy3(add(camera.center, scale(offset, next / d))) };
 }
 
 /**
@@ -84,6 +76,6 @@ export function pan(camera: FilledCamera, dx: number, dy: number, height: number
   const unitsPerPixel = camera.projection === 'ortho'
     ? (camera.top - camera.bottom) / height
     : (2 * d * Math.tan((camera.fovy * DEG) / 2)) / height;
-  const move = add(mul(right, -dx * unitsPerPixel), mul(screenUp, dy * unitsPerPixel));
+  const move = add(scale(right, -dx * unitsPerPixel), scale(screenUp, dy * unitsPerPixel));
   return { ...camera, eye: tidy3(add(camera.eye, move)), center: tidy3(add(camera.center, move)) };
 }

@@ -12,6 +12,7 @@ import { buildMesh, meshKey } from '../meshes/build';
 import type { FilledScene } from '../scene';
 import { lightGizmos, vertexNormals, wireframe, type LightGizmo, type OverlayObject, type Point2, type Segments } from './gizmos';
 import { lightName } from './gl-call';
+import type { CameraFigure } from './observer';
 import type { ProbeMark } from './probe-view';
 
 export interface OverlayOptions {
@@ -22,6 +23,10 @@ export interface OverlayOptions {
   selected: number;
   /** the probed vertex and its vectors (n, V, each light's L and h, a spot's direction), or null */
   probe: { at: Point2; marks: ProbeMark[] } | null;
+  /** the observer's view: the scene's camera, drawn in it */
+  camera?: CameraFigure | null;
+  /** a light's label (its name unless said otherwise) */
+  lightLabel?: (light: number) => string;
 }
 
 const MAX_WIRE_TRIANGLES = 150_000;
@@ -111,8 +116,11 @@ export class Overlay {
       }
     }
     if (options.probe !== null) this.probe(options.probe, px, bounds(scene));
+    this.canvas.dataset.probe = JSON.stringify(options.probe?.marks.map((m) => m.label) ?? []);
+    if (options.camera) this.camera(options.camera, px, bounds(scene));
     const gizmos = options.gizmos ? lightGizmos(scene) : [];
-    for (const g of gizmos) this.gizmo(g, g.light === options.selected, px, bounds(scene));
+    const labelOf = options.lightLabel ?? lightName;
+    for (const g of gizmos) this.gizmo(g, g.light === options.selected, labelOf(g.light), px, bounds(scene));
     this.drawn = gizmos;
     this.canvas.dataset.gizmos = JSON.stringify(gizmos.map((g) => ({ light: g.light, kind: g.kind, anchor: g.anchor,
       head: g.head, edge: g.edge, lines: g.lines.length })));
@@ -185,6 +193,17 @@ export class Overlay {
     ctx.stroke();
   }
 
+  /** The scene's camera in the observer's image: its body, its view volume, its line of sight. */
+  private camera(figure: CameraFigure, px: (n: number) => number, box: { width: number; height: number }): void {
+    const ctx = this.ctx;
+    this.stroke(figure.frustum, 'rgba(255, 255, 255, 0.55)', px(1), px);
+    ctx.setLineDash([px(5), px(4)]);
+    this.stroke(figure.sight, 'rgba(255, 255, 255, 0.8)', px(1.2), px);
+    ctx.setLineDash([]);
+    this.stroke(figure.body, '#ffffff', px(2), px);
+    if (figure.eye !== null) this.label('camera', figure.eye[0] + px(8), figure.eye[1] + px(16), true, px, box);
+  }
+
   /** A label with a dark halo, kept inside the image. */
   private label(text: string, x: number, y: number, bold: boolean, px: (n: number) => number,
     bounds: { width: number; height: number }): void {
@@ -201,7 +220,8 @@ export class Overlay {
   }
 
   /** A light outside the image: a triangle at the edge pointing its way, and its name. */
-  private edgeMarker(g: LightGizmo, selected: boolean, px: (n: number) => number, bounds: { width: number; height: number }): void {
+  private edgeMarker(g: LightGizmo, selected: boolean, name: string, px: (n: number) => number,
+    bounds: { width: number; height: number }): void {
     if (g.edge === null) return;
     const ctx = this.ctx;
     const [x, y] = g.edge.at;
@@ -217,11 +237,12 @@ export class Overlay {
     ctx.lineWidth = px(1.5);
     ctx.strokeStyle = 'rgba(255, 255, 255, 0.95)';
     ctx.stroke();
-    const text = `${lightName(g.light)} ${g.edge.behind ? '(behind the viewer)' : '(off the image)'}`;
+    const text = `${name} ${g.edge.behind ? '(behind the viewer)' : '(off the image)'}`;
     this.label(text, x - px(40), y + (Math.sin(angle) > 0 ? -size - px(4) : size + px(14)), selected, px, bounds);
   }
 
-  private gizmo(g: LightGizmo, selected: boolean, px: (n: number) => number, bounds: { width: number; height: number }): void {
+  private gizmo(g: LightGizmo, selected: boolean, name: string, px: (n: number) => number,
+    bounds: { width: number; height: number }): void {
     const ctx = this.ctx;
     const color = css(g.color);
     const width = px(selected ? 2.5 : 1.5);
@@ -236,7 +257,7 @@ export class Overlay {
       this.stroke([[wing(0.45), g.head, wing(-0.45)]], color, width, px);
     }
     if (g.edge !== null) {
-      this.edgeMarker(g, selected, px, bounds);
+      this.edgeMarker(g, selected, name, px, bounds);
       return;
     }
     if (g.anchor === null) return;
@@ -263,6 +284,6 @@ export class Overlay {
       }
       this.stroke(rays, color, px(1.2), px);
     }
-    this.label(lightName(g.light), x + r + px(5), y - r, selected, px, bounds);
+    this.label(name, x + r + px(5), y - r, selected, px, bounds);
   }
 }

@@ -16,6 +16,7 @@ import type { FilledScene, RGBA, Vec3 } from '../scene';
 import {
   compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, transformPoint, viewMatrix, type Mat4,
 } from '../transforms';
+import { add, scale } from '../vectors';
 import type { OverlayObject } from './gizmos';
 
 export interface Picked {
@@ -147,8 +148,6 @@ export interface Explanation {
   bytes: [number, number, number];
 }
 
-const add = (a: Vec3, b: Vec3): Vec3 => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
-const scale = (k: number, a: Vec3): Vec3 => [k * a[0], k * a[1], k * a[2]];
 const clamp01 = (x: number): number => Math.min(Math.max(x, 0), 1);
 
 /** round(clamp(c) * 255), ties to even, as the framebuffer stores a channel. */
@@ -176,7 +175,7 @@ export function explain(scene: FilledScene, o: OverlayObject, picked: Picked): E
     (N[2] as number) * nx + (N[5] as number) * ny + (N[8] as number) * nz,
   ];
   if (scene.normalize) n = unit(n);
-  else if (scene.rescale_normal) n = scale(rescaleFactor(mv), n);
+  else if (scene.rescale_normal) n = scale(n, rescaleFactor(mv));
   const twoSided = scene.light_model.two_side && scene.lighting;
   const side: Side = twoSided && picked.facing === 'back' ? 'back' : 'front';
   const sideWhy = !scene.lighting ? 'GL_LIGHTING is off: the vertex color is used as it is'
@@ -210,7 +209,7 @@ export function explain(scene: FilledScene, o: OverlayObject, picked: Picked): E
     const specular = specularTerm(nDotL, nDotH, material, eye);
     return { light: i, eye, L, d, attenuation: att,
       spot: { on: spotOn, t, cosCutoff: eye.spot_cos_cutoff, inside: t === null || t > eye.spot_cos_cutoff, factor },
-      h, nDotL, nDotH, ambient, diffuse, specular, total: scale(att * factor, add(add(ambient, diffuse), specular)) };
+      h, nDotL, nDotH, ambient, diffuse, specular, total: scale(add(add(ambient, diffuse), specular), att * factor) };
   });
   const lit = scene.lighting
     ? lightPoint(P, n, material, lights.map((l) => l.eye), lm)

@@ -1,6 +1,7 @@
 /**
  * What the image shows besides the image itself: one part of the equation, one light's share,
- * the z-buffer or which object each pixel is, and per vertex against per pixel side by side.
+ * the z-buffer or which object each pixel is, per vertex against per pixel side by side, and the
+ * world seen from outside (an observer's view of the camera and the lights, observer.ts).
  * Each is drawn offscreen by the renderer (`drawView`) and shown on a canvas laid over the image,
  * so the image itself (the canvas `snapshot()` reads, the comparison, the cross-check) never
  * changes; the scene does not either.
@@ -12,7 +13,7 @@ import { button, h } from './dom';
 import { lightName } from './gl-call';
 
 export type ViewMode = 'image' | 'split' | 'emission' | 'global_ambient' | 'ambient' | 'diffuse' | 'specular'
-  | `light${number}` | 'depth' | 'ids';
+  | `light${number}` | 'depth' | 'ids' | 'observer';
 
 interface ModeInfo {
   label: string;
@@ -46,6 +47,7 @@ export function modesOf(scene: FilledScene): { mode: ViewMode; label: string }[]
       ? [{ mode: `light${i}` as ViewMode, label: `Only ${lightName(i)}'s share: att · spot · (ambient + diffuse + specular)` }] : [])),
     { mode: 'depth', label: 'The depth buffer (z-buffer)' },
     { mode: 'ids', label: 'Which object each pixel shows' },
+    { mode: 'observer', label: 'The world from outside (an observer)' },
   ];
 }
 
@@ -121,20 +123,31 @@ export interface ViewHost {
   move(k: number, to: number): void;
   /** GL_DEPTH_TEST switched from beside the buffers */
   setDepthTest(on: boolean): void;
+  /** the scene as the observer sees it */
+  observed(): FilledScene;
+  /** the observer back where it started */
+  resetObserver(): void;
 }
+
+const FRAME_SAYS: Record<FilledScene['lights'][number]['frame'], string> = {
+  eye: 'eye frame: it travels with the camera',
+  world: 'world frame: it stays put whatever the camera does',
+  model: 'model frame: it stays with its own transform, whatever the camera does',
+};
 
 /**
  * The views over `canvas` (the image's canvas): `viewCanvas` shows them, `menu` picks one,
  * `caption` says what is shown (with the draw order beside the buffers), `divider` is the split's handle.
  */
 export function views(renderer: Renderer, canvas: HTMLCanvasElement, viewCanvas: HTMLCanvasElement,
-  menu: HTMLSelectElement, caption: HTMLElement, divider: HTMLElement, host: ViewHost): Views {
+  menu: HTMLSelectElement, caption: HTMLElement, divider: HTMLElement, inset: HTMLCanvasElement, host: ViewHost): Views {
   let mode: ViewMode = 'image';
   let frame = 0;
   let split = 0.5;
   let halves: { vertex: Uint8Array; pixel: Uint8Array; width: number; height: number } | null = null;
   const ctx = viewCanvas.getContext('2d');
-  if (ctx === null) throw new Error('the browser gives no 2D canvas for the views');
+  const insetCtx = inset.getContext('2d');
+  if (ctx === null || insetCtx === null) throw new Error('the browser gives no 2D canvas for the views');
 
   function fillMenu(scene: FilledScene): void {
     const modes = modesOf(scene);
@@ -192,13 +205,24 @@ export function views(renderer: Renderer, canvas: HTMLCanvasElement, viewCanvas:
       h('ol', { class: 'view-order-list' }, ...items));
   }
 
+  let drawn = 0;
   function draw(): void {
     frame = 0;
     const scene = host.scene();
+    drawView(scene);
+    // what was drawn last, for tests and automation: the mode, a count of frames, the observer's camera
+    viewCanvas.dataset.mode = mode;
+    viewCanvas.dataset.drawn = String(++drawn);
+    if (mode === 'observer') viewCanvas.dataset.observer = JSON.stringify(host.observed().camera);
+    else delete viewCanvas.dataset.observer;
+  }
+
+  function drawView(scene: FilledScene): void {
     fillMenu(scene);
     const { width, height } = scene.viewport;
     viewCanvas.hidden = mode === 'image' || !renderer.isPrepared(scene);
     divider.hidden = mode !== 'split';
+    (inset.parentElement ?? inset).hidden = mode !== 'observer' || !renderer.isPrepared(scene);
     if (mode === 'image' || !renderer.isPrepared(scene)) {
       caption.replaceChildren();
       caption.hidden = true;
@@ -216,6 +240,14 @@ export function views(renderer: Renderer, canvas: HTMLCanvasElement, viewCanvas:
       return;
     }
     halves = null;
+    if (mode === 'observer') {
+      show(renderer.drawView(host.observed(), {}), width, height);
+      inset.width = width;
+      inset.height = height;
+      (insetCtx as CanvasRenderingContext2D).putImageData(new ImageData(new Uint8ClampedArray(renderer.drawView(scene, {})), width, height), 0, 0);
+      caption.replaceChildren(observerCaption(scene));
+      return;
+    }
     if (mode === 'depth') {
       const { image, near, far, drawn } = depthImage(renderer.drawView(scene, { output: 'depth' }));
       show(image, width, height);
@@ -244,6 +276,18 @@ export function views(renderer: Renderer, canvas: HTMLCanvasElement, viewCanvas:
     show(renderer.drawView(scene, info.view), width, height);
     caption.replaceChildren(h('p', {}, h('strong', {}, `${info.label}. `), info.caption, ' Each part is clamped at the '
       + 'vertices, as the whole is; they add up to the image where nothing is clamped.'));
+  }
+
+  function observerCaption(scene: FilledScene): HTMLElement {
+    const lights = scene.lights.flatMap((light, i) => (light.enabled
+      ? [h('li', {}, h('code', {}, lightName(i)), `: ${FRAME_SAYS[light.frame]}`)] : []));
+    return h('div', {},
+      h('p', {}, 'The same scene from an observer\'s place: the camera (white) with its view volume, the lights where '
+        + 'their frames put them. ', h('strong', {}, 'Drag'), ' here to walk around; ', h('strong', {}, 'drag the '
+        + 'camera\'s image'), ' (bottom right) or use the Camera controls to move the camera; drag a light\'s dot to '
+        + 'move that light.'),
+      lights.length > 0 ? h('ul', { class: 'observer-lights' }, ...lights) : h('p', { class: 'hint' }, 'No light is on.'),
+      button('Observer back to its start', () => { host.resetObserver(); }, { 'data-key': 'observer-reset' }));
   }
 
   function update(): void {

@@ -193,6 +193,8 @@ def test_a_light_is_in_the_frame_of_the_modelview_it_is_placed_with() -> None:
     ("glClearColor(0.1, 0.1, 0.1, 1.0);\n/* never closed", 2, "comment is never closed"),
     ('static const char lab_title[] = "no end;', 1, 'this " is never closed'),
     ("glClearColor(0.1, 0.1, 0.1, 1.0) @", 1, "'@' is not C the reader can take"),
+    ("int main(int argc, char **argv) {\n  glutInit(&argc, argv);\n  glEnable(GL_LIGHTING);\n}", 3,
+     "glEnable is in main(), which the reader does not read"),
 ])
 def test_code_outside_the_subset_gets_an_error_naming_its_line(code: str, line: int, says: str) -> None:
     if not says:

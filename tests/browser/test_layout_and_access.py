@@ -182,6 +182,17 @@ def test_axe_finds_nothing_serious_on_the_main_page(sized: Any) -> None:
     lab.page.locator("ol.listing li").first.wait_for(timeout=30_000)
     lab.page.screenshot(path=str(SHOTS / "code-1280x900.png"))
     assert axe_violations(lab) == [], "the OpenGL code"
+    # the equation at a vertex, and the views of the pipeline with their captions
+    box = lab.page.locator("#view").bounding_box()
+    assert box is not None
+    lab.page.mouse.click(box["x"] + box["width"] * 0.35, box["y"] + box["height"] * 0.45)
+    lab.page.locator("table.probe-table").wait_for(timeout=30_000)
+    assert axe_violations(lab) == [], "the probe"
+    for mode in ["depth", "observer"]:
+        lab.page.locator("#view-mode").select_option(mode)
+        lab.page.wait_for_function("(m) => document.getElementById('view-canvas').dataset.mode === m", arg=mode)
+        lab.page.screenshot(path=str(SHOTS / f"view-{mode}-1280x900.png"))
+        assert axe_violations(lab) == [], mode
 
 
 def test_axe_finds_nothing_serious_on_a_lesson(sized: Any, server_url: str) -> None:

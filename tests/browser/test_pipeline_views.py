@@ -100,8 +100,8 @@ def probe_numbers(lab: LabPage) -> dict[str, Any]:
     at = [float(v) for v in (table.get_attribute("data-at") or "").split(",")]
     cells = lab.page.locator("table.probe-table tr", has=lab.page.locator("th", has_text=re.compile("^8-bit$")))
     shown = [int(t) for t in cells.locator("td.value").all_inner_texts()]
-    return {"object": int(table.get_attribute("data-object") or -1), "vertex": int(table.get_attribute("data-vertex") or -1),
-            "at": at, "bytes": shown}
+    return {"object": int(table.get_attribute("data-object") or -1),
+            "vertex": int(table.get_attribute("data-vertex") or -1), "at": at, "bytes": shown}
 
 
 def reference_vertex_color(data: dict[str, Any], k: int, vertex: int) -> NDArray[np.uint8]:
@@ -125,7 +125,8 @@ def test_the_probe_gives_the_color_the_image_has_and_the_reference_computes(fres
     assert lab.page.locator("#tab-probe").get_attribute("aria-selected") == "true"
     # the table a screen reader reads: a caption, column headers, one row per term
     assert lab.page.locator("table.probe-table caption").inner_text() == "The lighting equation at this vertex"
-    assert lab.page.locator('table.probe-table thead th[scope="col"]').all_inner_texts() == ["term", "how", "r", "g", "b"]
+    columns = lab.page.locator('table.probe-table thead th[scope="col"]').all_inner_texts()
+    assert columns == ["term", "how", "r", "g", "b"]
     rows = lab.page.locator('table.probe-table tbody th[scope="row"]').all_inner_texts()
     for term in ["emission", "global ambient", "attenuation", "spot", "ambient", "diffuse", "specular", "sum",
                  "clamped", "8-bit"]:
@@ -321,6 +322,13 @@ def gizmos(lab: LabPage) -> dict[int, Any]:
     return {g["light"]: g for g in json.loads(lab.page.locator("#overlay").get_attribute("data-gizmos") or "[]")}
 
 
+def anchor_moves(lab: LabPage, light: int, axis: int, start: float, to_be: str = "!==") -> None:
+    """Wait until GL_LIGHTi's gizmo anchor (coordinate `axis`) compares to `start` as `to_be` says."""
+    lab.page.wait_for_function(
+        f"([i, a, x]) => JSON.parse(document.getElementById('overlay').dataset.gizmos)"
+        f".find((g) => g.light === i).anchor[a] {to_be} x", arg=[light, axis, start], timeout=30_000)
+
+
 def test_the_observer_sees_an_eye_light_travel_with_the_camera_and_a_world_light_stay(fresh: LabPage) -> None:
     lab = fresh
     lab.load(FRAMES)
@@ -345,8 +353,7 @@ def test_the_observer_sees_an_eye_light_travel_with_the_camera_and_a_world_light
     for _ in range(4):
         lab.page.keyboard.press("ArrowLeft")
     redrawn(lab, before)
-    lab.page.wait_for_function("(x) => JSON.parse(document.getElementById('overlay').dataset.gizmos)[0].anchor[0] !== x",
-                               arg=start[0]["anchor"][0], timeout=30_000)
+    anchor_moves(lab, 0, 0, start[0]["anchor"][0])
     assert scene(lab)["camera"]["eye"] != FRAMES["camera"]["eye"]
     after = gizmos(lab)
     assert np.hypot(*np.subtract(after[0]["anchor"], start[0]["anchor"])) > 10
@@ -355,12 +362,10 @@ def test_the_observer_sees_an_eye_light_travel_with_the_camera_and_a_world_light
     camera_now = scene(lab)["camera"]
     lab.page.locator("#view").focus()
     lab.page.keyboard.press("ArrowUp")
-    lab.page.wait_for_function("(x) => JSON.parse(document.getElementById('overlay').dataset.gizmos)[1].anchor[1] !== x",
-                               arg=after[1]["anchor"][1], timeout=30_000)
+    anchor_moves(lab, 1, 1, after[1]["anchor"][1])
     assert scene(lab)["camera"] == camera_now
     lab.page.locator('[data-key="observer-reset"]').click()
-    lab.page.wait_for_function("(x) => JSON.parse(document.getElementById('overlay').dataset.gizmos)[1].anchor[1] === x",
-                               arg=after[1]["anchor"][1], timeout=30_000)
+    anchor_moves(lab, 1, 1, after[1]["anchor"][1], "===")
 
 
 def test_a_light_dragged_in_the_observers_view_moves_in_its_own_frame(fresh: LabPage) -> None:

@@ -13,7 +13,8 @@ The reader follows the modelview as OpenGL would: a glLightfv(GL_POSITION) with 
 the identity is an `eye` light, right after gluLookAt a `world` light, after gluLookAt and a
 transform a `model` light with that transform; a shape takes the transform, material and color
 current when it is drawn. The function bodies are read in the order they are written, except the
-lab's own helpers and `main`; with no function at all, the text is read as one body.
+lab's own helpers, `main` and `frame` (which set up the window or the offscreen buffer: a call in
+them that would change the scene is refused); with no function at all, the text is read as one body.
 """
 
 from __future__ import annotations
@@ -828,4 +829,18 @@ def read_program(text: str) -> dict[str, Any]:
     for fn in parsed.functions:
         if not _HELPERS.match(fn.name):
             _statements(fn.body, dict(variables), constants, gl)
+        elif not fn.name.startswith("lab_"):
+            _nothing_drawn_in(fn)
     return gl.result()
+
+
+_GL_CALL = re.compile(r"^glu?[A-Z]")  # gl* and glu* calls; glut* and OSMesa* set up the window or buffer
+_OUTSIDE_THE_SCENE = _IGNORED | {"glReadPixels", "glPixelStorei", "glGetError", "glGetString"}
+
+
+def _nothing_drawn_in(fn: Function) -> None:
+    """`main` and `frame` are not read: a call in them that would change the scene is refused, not dropped."""
+    for tok, after in zip(fn.body, fn.body[1:], strict=False):
+        if tok.kind == "id" and _GL_CALL.match(tok.text) and after.text == "(" and tok.text not in _OUTSIDE_THE_SCENE:
+            raise CodeError(tok.line, f"{tok.text} is in {fn.name}(), which the reader does not read (it sets up the "
+                                      "window or the offscreen buffer): call it from init() or display() instead")

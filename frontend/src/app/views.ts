@@ -283,9 +283,9 @@ export function views(renderer: Renderer, canvas: HTMLCanvasElement, viewCanvas:
       ? [h('li', {}, h('code', {}, lightName(i)), `: ${FRAME_SAYS[light.frame]}`)] : []));
     return h('div', {},
       h('p', {}, 'The same scene from an observer\'s place: the camera (white) with its view volume, the lights where '
-        + 'their frames put them. ', h('strong', {}, 'Drag'), ' here to walk around; ', h('strong', {}, 'drag the '
-        + 'camera\'s image'), ' (bottom right) or use the Camera controls to move the camera; drag a light\'s dot to '
-        + 'move that light.'),
+        + 'their frames put them (the highlights are the observer\'s own: specular depends on the viewer). ',
+      h('strong', {}, 'Drag the image'), ' to walk around it; ', h('strong', {}, 'drag the camera\'s image'),
+      ' (bottom right) or use the Camera controls to move the camera; drag a light\'s dot to move that light.'),
       lights.length > 0 ? h('ul', { class: 'observer-lights' }, ...lights) : h('p', { class: 'hint' }, 'No light is on.'),
       button('Observer back to its start', () => { host.resetObserver(); }, { 'data-key': 'observer-reset' }));
   }

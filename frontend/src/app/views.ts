@@ -200,7 +200,9 @@ export function views(renderer: Renderer, canvas: HTMLCanvasElement, viewCanvas:
     depthTest.addEventListener('change', () => { host.setDepthTest(depthTest.checked); });
     return h('div', { class: 'view-order' },
       h('label', { for: 'view-depth-test' }, depthTest, ' ', h('code', {}, 'GL_DEPTH_TEST'),
-        scene.depth_test ? ' on: the nearest fragment wins, whatever the order' : ' off: the last one drawn wins (painter\'s order)'),
+        scene.depth_test ? ' on: the nearest fragment wins, whatever the order'
+          : ' off: the last one drawn wins (painter\'s order). The right order, far to near, depends on where you '
+            + 'look from: orbit and see.'),
       h('p', { class: 'hint' }, 'Draw order (glBegin … glEnd one after the other):'),
       h('ol', { class: 'view-order-list' }, ...items));
   }

@@ -211,10 +211,13 @@ export function views(renderer: Renderer, canvas: HTMLCanvasElement, viewCanvas:
   function draw(): void {
     frame = 0;
     const scene = host.scene();
+    const started = performance.now();
     drawView(scene);
-    // what was drawn last, for tests and automation: the mode, a count of frames, the observer's camera
+    // what was drawn last, for tests and benchmarks: the mode, a count of frames, the time it took
+    // (the views' own draws and read-backs: scripts/bench_views.py), the observer's camera
     viewCanvas.dataset.mode = mode;
     viewCanvas.dataset.drawn = String(++drawn);
+    viewCanvas.dataset.ms = (performance.now() - started).toFixed(2);
     if (mode === 'observer') viewCanvas.dataset.observer = JSON.stringify(host.observed().camera);
     else delete viewCanvas.dataset.observer;
   }

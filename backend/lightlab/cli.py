@@ -124,30 +124,54 @@ def _serve(args: argparse.Namespace) -> int:
 
     from .api import create_app
     from .api.config import Settings
+    from .api.tokens import TokenError, check_token, read_token_file
 
+    if args.token is not None:  # the value is never echoed: it may be the real token
+        raise CliError("--token is refused: a command line shows in `ps` to every user of this machine and stays "
+                       "in shell history; give the token with --token-file PATH (a file only you can read) or "
+                       "the variable LIGHTLAB_INSTRUCTOR_TOKEN instead")
     overrides: dict[str, object] = {}
-    for option, field in (("data_dir", "data_dir"), ("token", "instructor_token"), ("cors_origin", "cors_origins"),
+    for option, field in (("data_dir", "data_dir"), ("cors_origin", "cors_origins"),
                           ("render_workers", "render_workers")):
         if getattr(args, option) is not None:
             overrides[field] = getattr(args, option)
     try:
+        if args.token_file is not None:
+            overrides["instructor_token"] = read_token_file(args.token_file)
         settings = Settings(**overrides)  # type: ignore[arg-type]
+        if args.token_file is None and settings.instructor_token is not None:
+            check_token(settings.instructor_token, "LIGHTLAB_INSTRUCTOR_TOKEN")
+    except TokenError as exc:
+        raise CliError(str(exc)) from None
     except ValidationError as exc:
         err = exc.errors(include_url=False)[0]
         name = ".".join(str(p) for p in err["loc"])
+        if name == "instructor_token" and isinstance(err.get("input"), str):
+            try:  # the same message as for a token file: what is allowed, and how to make such a token
+                check_token(err["input"], "LIGHTLAB_INSTRUCTOR_TOKEN")
+            except TokenError as token_error:
+                raise CliError(str(token_error)) from None
         raise CliError(f"{name}: {err['msg']}") from None
     level = args.log_level.upper()
     logging.basicConfig(level=level, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     logging.getLogger("alembic").setLevel(max(logging.WARNING, logging.getLevelName(level)))
     try:
         app = create_app(settings)
+    except TokenError as exc:  # the kept token file is bad: its message says what to do, no traceback needed
+        raise CliError(f"cannot start: {exc}") from None
     except Exception as exc:  # the database cannot be reached or migrated, the data folder is not writable
         logging.getLogger("lightlab").exception("cannot start")
         raise CliError(f"cannot start: {exc}") from None
     state = app.state.lightlab
-    if state.token_generated:  # made by create_app, which never logs it: printed once, here
-        print(f"lightlab: instructor token (generated for this run; set --token or LIGHTLAB_INSTRUCTOR_TOKEN "
-              f"to choose one): {state.instructor_token}", flush=True)
+    # The path, never the token: what is printed stays in container and service logs.
+    token_file = getattr(state, "token_file", None)
+    if token_file is not None:
+        print(f"lightlab: no instructor token was given, so the one kept in {token_file} is used (generated at "
+              "the first start, readable by its owner only); give one with --token-file PATH or "
+              "LIGHTLAB_INSTRUCTOR_TOKEN", flush=True)
+    elif getattr(state, "token_generated", False):
+        print("lightlab: no instructor token was given, so one was generated for this run and is not printed; "
+              "give one with --token-file PATH or LIGHTLAB_INSTRUCTOR_TOKEN", flush=True)
     host = f"[{args.host}]" if ":" in args.host else args.host
     print(f"lightlab: serving at http://{host}:{args.port} (the API's documentation at /docs)", flush=True)
     uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level, proxy_headers=False)
@@ -219,8 +243,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("serve", help="run the lab's web service (the API and the browser app)")
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
     p.add_argument("--port", type=int, default=8000, help="port to listen on (default 8000)")
-    p.add_argument("--token", help="the instructors' bearer token (default: $LIGHTLAB_INSTRUCTOR_TOKEN, "
-                   "else one is generated and printed)")
+    p.add_argument("--token-file", type=Path, metavar="PATH",
+                   help="read the instructors' bearer token (at least 16 characters) from this file; default: "
+                   "$LIGHTLAB_INSTRUCTOR_TOKEN, else the token kept in <data-dir>/instructor-token (generated at "
+                   "the first start, mode 0600)")
+    # Kept so that it is refused with the reason, not as an unknown option.
+    p.add_argument("--token", metavar="TOKEN", help="refused: a command line shows in `ps` and shell history; "
+                   "use --token-file or $LIGHTLAB_INSTRUCTOR_TOKEN")
     p.add_argument("--data-dir", type=Path, help="where the SQLite database and uploaded meshes live "
                    "(default ./data; $DATABASE_URL selects PostgreSQL instead)")
     p.add_argument("--cors-origin", action="append", metavar="ORIGIN",

@@ -1,4 +1,6 @@
-# The lab and its database: `LIGHTLAB_INSTRUCTOR_TOKEN=... docker compose up`, then http://127.0.0.1:8000
+# The lab and its database: `docker compose up`, then http://127.0.0.1:8000. The instructor token (at least
+# 16 characters) comes from the shell or from a `.env` file beside this one; to make one that no shell
+# history keeps: export LIGHTLAB_INSTRUCTOR_TOKEN=$(python3 -c 'import secrets; print(secrets.token_urlsafe(32))')
 services:
   lab:
     build: .
@@ -6,7 +8,7 @@ services:
       - "127.0.0.1:8000:8000"
     environment:
       DATABASE_URL: postgresql://lightlab:lightlab@db:5432/lightlab
-      LIGHTLAB_INSTRUCTOR_TOKEN: ${LIGHTLAB_INSTRUCTOR_TOKEN:?set LIGHTLAB_INSTRUCTOR_TOKEN (at least 8 characters)}
+      LIGHTLAB_INSTRUCTOR_TOKEN: ${LIGHTLAB_INSTRUCTOR_TOKEN:?set LIGHTLAB_INSTRUCTOR_TOKEN (at least 16 characters)}
     volumes:
       - lab-data:/data  # uploaded meshes
     depends_on:

@@ -117,7 +117,8 @@ def test_a_generated_token_is_kept_private_in_the_data_folder_not_printed_and_re
         token = kept.read_text().rstrip("\n")
         assert len(token) >= 40
         assert token not in lab.output  # container logs keep what is printed
-        assert lab.output.count(str(kept)) == 1, lab.output  # where it is kept, said once
+        said = f"lightlab: no instructor token was given, so the one kept in {kept} is used"
+        assert lab.output.count(said) == 1, lab.output  # where it is kept, said once
         assert "--token-file" in lab.output and "LIGHTLAB_INSTRUCTOR_TOKEN" in lab.output
         assert create_preset(lab.base, token, "first-run").status_code == 201
         assert create_preset(lab.base, "not-the-token-0123456789", "wrong").status_code == 403

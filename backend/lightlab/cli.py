@@ -162,16 +162,11 @@ def _serve(args: argparse.Namespace) -> int:
     except Exception as exc:  # the database cannot be reached or migrated, the data folder is not writable
         logging.getLogger("lightlab").exception("cannot start")
         raise CliError(f"cannot start: {exc}") from None
-    state = app.state.lightlab
-    # The path, never the token: what is printed stays in container and service logs.
-    token_file = getattr(state, "token_file", None)
-    if token_file is not None:
+    token_file = app.state.lightlab.token_file
+    if token_file is not None:  # the path, never the token: what is printed stays in container and service logs
         print(f"lightlab: no instructor token was given, so the one kept in {token_file} is used (generated at "
               "the first start, readable by its owner only); give one with --token-file PATH or "
               "LIGHTLAB_INSTRUCTOR_TOKEN", flush=True)
-    elif getattr(state, "token_generated", False):
-        print("lightlab: no instructor token was given, so one was generated for this run and is not printed; "
-              "give one with --token-file PATH or LIGHTLAB_INSTRUCTOR_TOKEN", flush=True)
     host = f"[{args.host}]" if ":" in args.host else args.host
     print(f"lightlab: serving at http://{host}:{args.port} (the API's documentation at /docs)", flush=True)
     uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level, proxy_headers=False)

@@ -1,6 +1,7 @@
 # Lighting Lab: the service (`lightlab serve`) with the built browser app.
 #   docker build -t lightlab .
-#   docker run -p 8000:8000 -e LIGHTLAB_INSTRUCTOR_TOKEN=... -v lightlab-data:/data lightlab
+#   docker run -p 8000:8000 -e LIGHTLAB_INSTRUCTOR_TOKEN -v lightlab-data:/data lightlab
+#   (the token from your environment; without one: docker exec <container> cat /data/instructor-token)
 # See docker-compose.yml for the lab with a PostgreSQL service.
 
 # ---- the browser app (Vite: frontend/ -> frontend/dist)

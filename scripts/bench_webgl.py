@@ -45,7 +45,7 @@ def serve(dist: Path = DIST) -> tuple[str, Any]:
 
     tmp = tempfile.mkdtemp(prefix="lightlab-bench-")
     app = create_app(Settings(data_dir=Path(tmp), frontend_dir=dist, render_prestart=False, render_workers=1,
-                              instructor_token="benchmark-token"))
+                              instructor_token="benchmark-token-0123456789"))
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]

@@ -34,7 +34,7 @@ def _corpus() -> list[CrossScene]:
 
 
 def test_presets_and_corpus_agree(record_property: Callable[[str, object], None]) -> None:
-    out = ARTIFACTS / "crosscheck"
+    out = ARTIFACTS / "crosscheck-token-0123456789"
     results = crosscheck(_corpus(), out, base_url=None, include_presets=True)
     record_property("crosscheck_report", str(out / "index.html"))
     presets = [r for r in results if r.source == "preset"]
@@ -86,7 +86,7 @@ def test_an_instructor_preset_with_an_uploaded_mesh_agrees(tmp_path: Path) -> No
 
     from lightlab.crosscheck.server import running_lab
 
-    token = os.environ.get("LIGHTLAB_INSTRUCTOR_TOKEN", "crosscheck")
+    token = os.environ.get("LIGHTLAB_INSTRUCTOR_TOKEN", "crosscheck-token-0123456789")
     with running_lab(None) as url:
         ply = trimesh.creation.icosphere(subdivisions=2).export(file_type="ply")
         upload = httpx.post(f"{url}/api/meshes", files={"file": ("ball.ply", ply)}, timeout=60)

@@ -27,6 +27,10 @@ AUTH = {"Authorization": f"Bearer {TOKEN}"}
 POSTGRES_URL = os.environ.get("LIGHTLAB_TEST_POSTGRES_URL")
 
 SettingsFactory = Callable[..., Settings]
+# Every test client is one peer ("testclient"): the per-client limits are tested on their own
+# (test_limits.py), and raised out of the way of the other tests.
+UNLIMITED_CLIENTS: dict[str, Any] = {"client_jobs_per_minute": 1e6, "client_burst": 100_000,
+                                     "client_concurrent_jobs": 1000, "auth_failures_allowed": 100_000}
 
 
 def small_scene(**fields: Any) -> dict[str, Any]:
@@ -70,7 +74,7 @@ def make_settings(tmp_path: Path) -> SettingsFactory:
     def make(**overrides: Any) -> Settings:
         fields: dict[str, Any] = {"data_dir": tmp_path / "data", "instructor_token": TOKEN,
                                   "render_prestart": False, "render_workers": 1, "render_queue": 4,
-                                  "frontend_dir": tmp_path / "no-frontend"}
+                                  "frontend_dir": tmp_path / "no-frontend", **UNLIMITED_CLIENTS}
         fields.update(overrides)
         return Settings(**fields)
 

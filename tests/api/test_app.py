@@ -180,11 +180,15 @@ def test_health(client: TestClient) -> None:
 def test_generated_token_when_none_is_given(make_settings: SettingsFactory, caplog: pytest.LogCaptureFixture) -> None:
     with caplog.at_level(logging.DEBUG):
         app = create_app(make_settings(instructor_token=None))
-    token = app.state.lightlab.instructor_token
-    assert len(token) >= 24 and app.state.lightlab.token_generated
+    state = app.state.lightlab
+    token = state.instructor_token
+    assert len(token) >= 32 and state.token_file == state.settings.data_dir.absolute() / "instructor-token"
+    assert state.token_file.read_text().strip() == token and state.token_file.stat().st_mode & 0o077 == 0
     logged = "\n".join(r.getMessage() for r in caplog.records)
-    assert "generated" in logged and token not in logged  # the secret is never logged
-    assert not create_app(make_settings(data_dir=app.state.lightlab.settings.data_dir)).state.lightlab.token_generated
+    assert str(state.token_file) in logged and token not in logged  # the secret is never logged
+    again = create_app(make_settings(instructor_token=None, data_dir=state.settings.data_dir)).state.lightlab
+    assert again.instructor_token == token  # kept across restarts
+    assert create_app(make_settings(data_dir=state.settings.data_dir)).state.lightlab.token_file is None
     with TestClient(app) as client:
         assert client.post("/api/presets", json={}, headers=AUTH).status_code == 403
         ok = client.post("/api/presets", headers={"Authorization": f"Bearer {token}"},

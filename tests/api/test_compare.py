@@ -30,10 +30,11 @@ def compare_client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestCli
     from lightlab.api import create_app
     from lightlab.api.config import Settings
 
-    from .conftest import TOKEN
+    from .conftest import TOKEN, UNLIMITED_CLIENTS
 
     data = tmp_path_factory.mktemp("compare-data")
     settings = Settings(data_dir=data, instructor_token=TOKEN, render_prestart=False, render_workers=1,
+                        **UNLIMITED_CLIENTS,
                         frontend_dir=data / "none")
     with TestClient(create_app(settings), raise_server_exceptions=False) as client:
         yield client

@@ -512,20 +512,21 @@ def test_a_changed_scene_fails_with_feedback(db_client: TestClient) -> None:
 
 def test_a_check_without_feedback_still_has_its_verdict(db_client: TestClient, monkeypatch: pytest.MonkeyPatch) -> None:
     """When the feedback engine gives no answer in the pool's time limit, the check is answered and recorded."""
-    from lightlab.api.render_pool import FeedbackJob, JobTimeoutError
+    from lightlab.api.errors import ApiError
+    from lightlab.api.render_pool import FeedbackJob
 
     db_client.post("/api/exercises", json=new_exercise(), headers=AUTH)
-    pool = db_client.app.state.lightlab.pool  # type: ignore[attr-defined]
-    real_run = pool.run
+    jobs = db_client.app.state.lightlab.jobs  # type: ignore[attr-defined]
+    real_run = jobs.run
     asked: list[FeedbackJob] = []
 
-    async def slow_feedback(job: Any) -> Any:
+    async def slow_feedback(request: Any, job: Any, **kwargs: Any) -> Any:
         if isinstance(job, FeedbackJob):
             asked.append(job)
-            raise JobTimeoutError("the job took longer than the time limit of 30 s")
-        return await real_run(job)
+            raise ApiError(504, "the job took longer than the time limit of 30 s", failure="timeout")
+        return await real_run(request, job, **kwargs)
 
-    monkeypatch.setattr(pool, "run", slow_feedback)
+    monkeypatch.setattr(jobs, "run", slow_feedback)
     body = check(db_client, "warm-light", START, drawn(START)).json()
     assert body["passed"] is False and body["feedback"] is None and body["message"].startswith("Not yet:")
     assert "passing needs the format's rule" in body["message"]

@@ -24,10 +24,11 @@ from schemathesis.specs.openapi.checks import positive_data_acceptance
 from lightlab.api import create_app
 from lightlab.api.config import Settings
 
-from .conftest import AUTH
+from .conftest import AUTH, UNLIMITED_CLIENTS
 
 _DATA = Path(tempfile.mkdtemp(prefix="lightlab-fuzz-"))
 APP = create_app(Settings(data_dir=_DATA / "data", instructor_token=AUTH["Authorization"].split()[1],
+                          **UNLIMITED_CLIENTS,
                           render_prestart=False, render_workers=1, render_timeout_s=20,
                           max_viewport_pixels=64 * 64, max_scene_triangles=2_000, max_upload_triangles=2_000,
                           max_upload_bytes=64 * 1024, max_body_bytes=256 * 1024, frontend_dir=_DATA / "none"))

@@ -35,10 +35,11 @@ def mesh_client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient
     from lightlab.api import create_app
     from lightlab.api.config import Settings
 
-    from .conftest import TOKEN
+    from .conftest import TOKEN, UNLIMITED_CLIENTS
 
     data = tmp_path_factory.mktemp("mesh-data")
     settings = Settings(data_dir=data, instructor_token=TOKEN, render_prestart=False, render_workers=1,
+                        **UNLIMITED_CLIENTS,
                         max_upload_bytes=256 * 1024, max_upload_triangles=5000, frontend_dir=data / "none")
     with TestClient(create_app(settings), raise_server_exceptions=False) as client:
         yield client

@@ -12,9 +12,8 @@ import pytest
 from fastapi.testclient import TestClient
 
 from lightlab.api.cache import cache_key, canonical_json, etag_matches
-from lightlab.api.scenes import primitive_triangles
 from lightlab.compare import compare_maps, read_png
-from lightlab.meshes import build_mesh
+from lightlab.meshes import build_mesh, scene_triangles
 from lightlab.renderers import render_image
 from lightlab.scene import parse_scene
 
@@ -27,12 +26,13 @@ def render_client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClie
     from lightlab.api import create_app
     from lightlab.api.config import Settings
 
-    from .conftest import TOKEN
+    from .conftest import TOKEN, UNLIMITED_CLIENTS
 
     data = tmp_path_factory.mktemp("render-data")
     settings = Settings(data_dir=data, instructor_token=TOKEN, render_prestart=True, render_workers=2,
+                        **UNLIMITED_CLIENTS,
                         max_viewport_pixels=256 * 256, max_scene_triangles=20_000,
-                        frontend_dir=data / "no-frontend", max_body_bytes=512 * 1024)
+                        frontend_dir=data / "no-frontend", max_scene_bytes=512 * 1024)
     with TestClient(create_app(settings), raise_server_exceptions=False) as client:
         yield client
 
@@ -212,7 +212,7 @@ def test_streamed_body_over_the_limit_is_413(render_client: TestClient) -> None:
 def test_triangle_counts_follow_the_spec(mesh: dict[str, object]) -> None:
     scene = parse_scene({"format": "lightlab-scene/1", "objects": [{"mesh": mesh}]})
     spec = scene.objects[0].mesh
-    assert primitive_triangles(spec) == build_mesh(spec).triangle_count
+    assert scene_triangles(spec, lambda name: 0) == build_mesh(spec).triangle_count
 
 
 def test_canonical_json_round_trips() -> None:
@@ -255,7 +255,11 @@ def test_a_finished_render_is_never_neither_cached_nor_in_flight() -> None:
     future: concurrent.futures.Future[bytes] = concurrent.futures.Future()
 
     async def ask() -> tuple[bytes, bool]:
-        return await cache.get_or_create("k", lambda: future)
+        _, started, joined = cache.lookup_or_start("k", lambda: future)
+        assert started is future
+        result = await asyncio.wrap_future(future)
+        cache.leave("k")
+        return result, joined
 
     async def main() -> tuple[bytes, bool]:
         task = asyncio.ensure_future(ask())

@@ -165,7 +165,7 @@ def test_an_image_of_the_wrong_size_has_its_own_error_kind() -> None:
 
 def test_image_errors_of_the_pool_become_400_or_422() -> None:
     from lightlab.api.errors import ApiError
-    from lightlab.api.routes._pool import pool_errors
+    from lightlab.api.jobs import pool_errors
 
     for kind, status in (("image_size", 422), ("image", 400)):
         with pytest.raises(ApiError) as info, pool_errors():

@@ -9,7 +9,6 @@ settings in `config.py`, and every error answers the one JSON shape of `errors.p
 from __future__ import annotations
 
 import logging
-import secrets
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Any
@@ -23,15 +22,22 @@ from ..db import crud
 from ..db.session import make_engine, session_factory, upgrade
 from ..meshes import AssetLibrary
 from ..presets import load_lessons
+from ..renderers import unavailable_renderers
 from ..scene import Scene
 from .cache import RenderCache
 from .config import Settings
+from .database import install_database_handlers
 from .deps import AppState
 from .errors import DESCRIPTIONS, BodyLimitMiddleware, CatchAllMiddleware, ErrorResponse, install_handlers
 from .frontend import install_frontend
+from .headers import SecurityHeadersMiddleware
+from .jobs import FailureMemory, Jobs
+from .limits import ClientLimiter
 from .meshstore import MeshStore
 from .render_pool import RenderPool
 from .routes import code, compare, course, exercises, health, instructor, meshes, presets, render, thumbnails
+from .scenes import ScenePolicy
+from .tokens import AuthFailures, resolve_instructor_token
 
 log = logging.getLogger("lightlab.api")
 
@@ -47,35 +53,53 @@ the JSON path of the first one). Writes to presets and exercises, an exercise's 
 (its target scene) and its attempts need `Authorization: Bearer <instructor token>`.
 """
 
-UPLOAD_OVERHEAD = 64 * 1024  # multipart boundaries and headers around an uploaded file
+FORM_OVERHEAD = 64 * 1024  # multipart boundaries, part headers and small fields around a form's large parts
+
+
+def body_limits(settings: Settings) -> dict[str, int]:
+    """The body limit of each route that takes more than `max_body_bytes` (path patterns, matched in full)."""
+    scene, image = settings.max_scene_bytes, settings.max_image_bytes
+    return {
+        r"/api/render": scene,
+        r"/api/code(/read)?": scene,
+        r"/api/compare": scene + image + FORM_OVERHEAD,
+        r"/api/exercises/[^/]+/check": scene + image + FORM_OVERHEAD,
+        r"/api/(presets|exercises)(/.*)?": settings.max_preset_bytes,
+        r"/api/meshes": settings.max_upload_bytes + FORM_OVERHEAD,
+    }
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     """One application; the database is migrated and the lessons are loaded before this returns."""
     settings = settings or Settings()
-    token = settings.instructor_token
-    token_generated = not token
-    if not token:
-        token = secrets.token_urlsafe(24)
-        # Never the value itself in a log: `lightlab serve` prints it once to its stdout.
-        log.warning("no instructor token given, so one was generated for this run (`lightlab serve` prints it "
-                    "to its standard output; set LIGHTLAB_INSTRUCTOR_TOKEN to choose one)")
-
     settings.data_dir.mkdir(parents=True, exist_ok=True)
+    # Never the value itself in a log: a generated token is kept in a file of mode 0600, named here.
+    token, token_file = resolve_instructor_token(settings.instructor_token, settings.data_dir)
+    if token_file is not None:
+        log.warning("no instructor token given: the one kept in %s is used (set LIGHTLAB_INSTRUCTOR_TOKEN or "
+                    "--token-file to choose one)", token_file)
+
     engine = make_engine(settings.sqlalchemy_url)
     revision = upgrade(engine)
     log.info("database %s at revision %s", engine.url.render_as_string(hide_password=True), revision)
-    mesh_store = MeshStore(settings.upload_dir)
+    mesh_store = MeshStore(settings.upload_dir, json_cache_bytes=settings.mesh_cache_bytes)
     lessons = load_lessons(settings.lessons_dir, assets=AssetLibrary(upload_dir=settings.upload_dir))
     pool = RenderPool(workers=settings.render_workers, queue=settings.render_queue,
                       timeout_s=settings.render_timeout_s, upload_dir=settings.upload_dir,
-                      queue_timeout_s=settings.render_queue_timeout_s)
-    state = AppState(settings=settings, instructor_token=token, token_generated=token_generated, engine=engine,
-                     sessions=session_factory(engine),
-                     database_revision=revision, lessons=lessons, pool=pool,
-                     cache=RenderCache(max_bytes=settings.render_cache_bytes,
-                                       max_entries=settings.render_cache_entries),
-                     meshes=mesh_store)
+                      queue_timeout_s=settings.render_queue_timeout_s, memory_bytes=settings.worker_memory_bytes,
+                      mesh_cache_bytes=settings.worker_mesh_cache_bytes)
+    cache = RenderCache(max_bytes=settings.render_cache_bytes, max_entries=settings.render_cache_entries)
+    jobs = Jobs(pool=pool, cache=cache, meshes=mesh_store, policy=ScenePolicy.of(settings),
+                api_parse_bytes=settings.api_parse_bytes, failures=FailureMemory(settings.failure_cache_s),
+                limiter=ClientLimiter(per_minute=settings.client_jobs_per_minute, burst=settings.client_burst,
+                                      concurrent=settings.client_concurrent_jobs))
+    state = AppState(settings=settings, instructor_token=token, token_file=token_file, engine=engine,
+                     sessions=session_factory(engine), database_revision=revision, lessons=lessons, pool=pool,
+                     cache=cache, meshes=mesh_store, jobs=jobs,
+                     auth_failures=AuthFailures(allowed=settings.auth_failures_allowed),
+                     unavailable_renderers=unavailable_renderers())
+    for name, reason in state.unavailable_renderers.items():
+        log.warning("the %s renderer cannot run here: %s", name, reason)
 
     with state.sessions() as session:
         shadowed = [p.slug for p in crud.list_presets(session) if p.slug in lessons.lessons]
@@ -98,14 +122,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                   responses={500: {"model": ErrorResponse, "description": "A bug (logged with an incident id)"}})
     app.state.lightlab = state
     install_handlers(app)
+    install_database_handlers(app)
     for module in (render, code, presets, thumbnails, instructor, course, meshes, compare, exercises, health):
         app.include_router(module.router, prefix="/api")
     install_frontend(app, settings.frontend_dir)
 
-    # Outermost last: CORS headers reach every answer, the 500s and 413s included.
-    app.add_middleware(BodyLimitMiddleware, default=settings.max_body_bytes,
-                       limits={"/api/meshes": settings.max_upload_bytes + UPLOAD_OVERHEAD})
+    # Outermost last: CORS and security headers reach every answer, the 500s and 413s included.
+    app.add_middleware(BodyLimitMiddleware, default=settings.max_body_bytes, limits=body_limits(settings))
     app.add_middleware(CatchAllMiddleware)
+    app.add_middleware(SecurityHeadersMiddleware, frame_ancestors=settings.frame_ancestors)
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins, allow_credentials=False,
                            allow_methods=["GET", "POST", "PATCH", "DELETE"],

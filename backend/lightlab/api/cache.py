@@ -9,7 +9,6 @@ of starting their own: a class opening one preset at once costs one render.
 
 from __future__ import annotations
 
-import asyncio
 import concurrent.futures
 import hashlib
 import json
@@ -57,6 +56,7 @@ class RenderCache:
         self._items: OrderedDict[str, bytes] = OrderedDict()
         self._bytes = 0
         self._inflight: dict[str, concurrent.futures.Future[Any]] = {}
+        self._waiters: dict[str, int] = {}
         self.hits = 0
         self.misses = 0
 
@@ -84,30 +84,45 @@ class RenderCache:
             _, evicted = self._items.popitem(last=False)
             self._bytes -= len(evicted)
 
-    async def get_or_create(self, key: str,
-                            start: Callable[[], concurrent.futures.Future[Any]]) -> tuple[bytes, bool]:
-        """The cached value, or the one `start()` makes (shared with every caller asking meanwhile).
+    def lookup_or_start(self, key: str, start: Callable[[], concurrent.futures.Future[Any]]
+                        ) -> tuple[bytes | None, concurrent.futures.Future[Any] | None, bool]:
+        """(value, None, True) for a cached value; else (None, future, joined): the render of `key` in
+        flight, which this caller joined, or the one `start()` began (`joined` False).
 
-        `start` runs once per key at a time; its errors reach every caller waiting for it and are
-        not cached. Answers (value, hit) where `hit` is true when no new work was started.
+        `start` runs once per key at a time; its errors reach every caller waiting for it and are not
+        cached. Each caller that gets a future is counted until it calls `leave(key)`.
         """
         with self._lock:
             value = self._items.get(key)
             if value is not None:
                 self._items.move_to_end(key)
                 self.hits += 1
-                return value, True
+                return value, None, True
             future = self._inflight.get(key)
             joined = future is not None
             if future is None:
                 self.misses += 1
                 future = start()  # may raise (a saturated pool): nothing is registered then
                 self._inflight[key] = future
+            self._waiters[key] = self._waiters.get(key, 0) + 1
         if not joined:  # outside the lock: a future already done runs the callback at once
             future.add_done_callback(lambda f: self._finished(key, f))
-        result = await asyncio.shield(asyncio.wrap_future(future))
-        assert isinstance(result, bytes)
-        return result, joined
+        return None, future, joined
+
+    def leave(self, key: str) -> bool:
+        """A caller of `lookup_or_start` stops waiting; True when it was the last one and the render was
+        still running (it is forgotten then, so that the next caller starts afresh: cancel it)."""
+        with self._lock:
+            left = self._waiters.get(key, 0) - 1
+            if left > 0:
+                self._waiters[key] = left
+                return False
+            self._waiters.pop(key, None)
+            future = self._inflight.get(key)
+            if future is None or future.done():
+                return False
+            del self._inflight[key]
+            return True
 
     def _finished(self, key: str, future: concurrent.futures.Future[Any]) -> None:
         # One lock for both, the value first: a request never finds neither the value nor the render.
@@ -115,7 +130,8 @@ class RenderCache:
         with self._lock:
             if ok:
                 self._put_locked(key, future.result())
-            self._inflight.pop(key, None)
+            if self._inflight.get(key) is future:
+                del self._inflight[key]
 
     def stats(self) -> dict[str, int]:
         with self._lock:

@@ -13,11 +13,14 @@ from typing import Annotated
 from pydantic import AliasChoices, Field, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
+from .. import jsontext
 from ..db.session import normalize_url
 from ..presets import LESSONS_DIR
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
-MiB = 1024 * 1024
+KiB = 1024
+MiB = 1024 * KiB
+GiB = 1024 * MiB
 
 
 class Settings(BaseSettings):
@@ -36,18 +39,45 @@ class Settings(BaseSettings):
     lessons_dir: Path = Field(default=LESSONS_DIR, description="the lesson presets, one JSON file each")
 
     # ------------------------------------------------------------ access
-    instructor_token: str | None = Field(default=None, min_length=8,
-                                         description="the bearer token instructors write presets with")
+    instructor_token: str | None = Field(default=None, min_length=16,
+                                         description="the bearer token instructors write presets with (at least "
+                                                     "16 characters; none: one is generated into data_dir)")
     cors_origins: Annotated[list[str], NoDecode] = Field(
         default_factory=list, description="origins allowed by CORS (comma-separated in the environment); none: off"
     )
+    frame_ancestors: str = Field(default="*", description="who may show the lab in a frame (the CSP "
+                                 "frame-ancestors of its pages; `*` lets any site embed an exercise, 'self' none)")
 
-    # ------------------------------------------------------------ limits
-    max_body_bytes: int = Field(default=16 * MiB, ge=1024, description="any request body")
+    # ------------------------------------------------------------ request bodies
+    max_body_bytes: int = Field(default=64 * KiB, ge=1024, description="the body of a request with no limit of its "
+                                "own below")
+    max_scene_bytes: int = Field(default=1 * MiB, ge=1024, description="a scene: the body of /api/render and "
+                                 "/api/code, the scene field of /api/compare and of an exercise check")
+    max_preset_bytes: int = Field(default=2 * MiB, ge=1024, description="the body of a preset or exercise write")
+    max_image_bytes: int = Field(default=8 * MiB, ge=1024, description="a PNG sent to /api/compare or to an "
+                                 "exercise check")
     max_upload_bytes: int = Field(default=16 * MiB, ge=1024, description="a mesh file uploaded to /api/meshes")
-    max_upload_triangles: int = Field(default=500_000, ge=1, description="triangles in one uploaded mesh")
+    max_json_depth: int = Field(default=jsontext.MAX_DEPTH, ge=8, le=200, description="nesting of arrays and "
+                                "objects in any JSON body")
+    api_parse_bytes: int = Field(default=64 * KiB, ge=0, description="scenes larger than this are parsed and "
+                                 "checked in a render worker, under its time and memory limits, not in the server")
+
+    # ------------------------------------------------------------ what one scene may hold
     max_viewport_pixels: int = Field(default=1024 * 1024, ge=1, description="viewport width x height of a render")
     max_scene_triangles: int = Field(default=1_000_000, ge=1, description="triangles of all objects of a scene")
+    max_inline_vertices: int = Field(default=16_384, ge=3, description="positions of one inline mesh")
+    max_inline_triangles: int = Field(default=32_768, ge=1, description="triangles of one inline mesh")
+
+    # ------------------------------------------------------------ uploaded meshes
+    max_upload_triangles: int = Field(default=500_000, ge=1, description="triangles in one uploaded mesh, every "
+                                      "instance of a GLB's scene graph counted before it is flattened")
+    upload_quota_bytes: int = Field(default=1024 * MiB, ge=0, description="the stored uploads together; past it the "
+                                    "oldest upload no preset or exercise uses is removed first (507 when none is)")
+    min_free_disk_bytes: int = Field(default=256 * MiB, ge=0, description="an upload is refused (507) when it "
+                                     "would leave less free space than this where uploads are stored")
+    upload_dir_override: Path | None = Field(default=None, validation_alias=AliasChoices(
+        "LIGHTLAB_UPLOAD_DIR", "upload_dir"), description="where uploaded meshes are stored (default: "
+        "data_dir/meshes); a disk of their own keeps a full quota away from the database")
 
     # ------------------------------------------------------------ the render pool
     render_workers: int = Field(default=2, ge=1, le=64, description="worker processes that render")
@@ -56,8 +86,31 @@ class Settings(BaseSettings):
     render_queue_timeout_s: float | None = Field(default=None, gt=0, description="how long a job may wait for a "
                                                  "worker before it gets 503 (default: render_timeout_s)")
     render_prestart: bool = Field(default=True, description="start the workers with the app, not at the first job")
+    worker_memory_bytes: int = Field(default=3 * GiB, ge=0, description="the memory one render worker may allocate "
+                                     "(its data segment, RLIMIT_DATA); a job past it gets 422; 0: no limit")
+    failure_cache_s: float = Field(default=60.0, ge=0, description="a render or comparison that failed (time "
+                                   "limit, memory limit, a crashed worker) answers the same error at once for this "
+                                   "long, instead of running again")
+
+    # ------------------------------------------------------------ caches (each bounded in bytes)
     render_cache_bytes: int = Field(default=64 * MiB, ge=0, description="PNGs kept by the render cache")
     render_cache_entries: int = Field(default=512, ge=0, description="at most this many cached renders")
+    mesh_cache_bytes: int = Field(default=64 * MiB, ge=0, description="the meshes' JSON (gzip) kept by the server "
+                                  "for GET /api/meshes/{id}")
+    worker_mesh_cache_bytes: int = Field(default=256 * MiB, ge=0, description="meshes each render worker keeps "
+                                         "decoded between jobs")
+
+    # ------------------------------------------------------------ per client (by peer address)
+    # A class behind one NAT address is one client: the defaults leave room for a room of students.
+    client_jobs_per_minute: float = Field(default=600.0, gt=0, description="render-pool jobs one client (peer "
+                                          "address) may start per minute, sustained (cache hits are free); past it "
+                                          "429 + Retry-After")
+    client_burst: int = Field(default=120, ge=1, description="render-pool jobs one client may start at once before "
+                              "its rate applies")
+    client_concurrent_jobs: int = Field(default=8, ge=1, description="render-pool jobs of one client running or "
+                                        "waiting at once; past it 429 + Retry-After")
+    auth_failures_allowed: int = Field(default=5, ge=1, description="wrong instructor tokens one client may send "
+                                       "per minute; past it 429 + Retry-After, the wait doubling")
 
     @field_validator("cors_origins", mode="before")
     @classmethod
@@ -75,4 +128,10 @@ class Settings(BaseSettings):
 
     @property
     def upload_dir(self) -> Path:
-        return self.data_dir / "meshes"
+        return self.upload_dir_override or self.data_dir / "meshes"
+
+    def limits(self) -> dict[str, int | float | None]:
+        """Every limit by its name, as /api/health reports them."""
+        names = [name for name, field in type(self).model_fields.items()
+                 if field.annotation in (int, float, float | None) and name not in ("render_workers",)]
+        return {name: getattr(self, name) for name in names}

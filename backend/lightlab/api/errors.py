@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import logging
+import re
 import uuid
 from collections.abc import Sequence
 from datetime import datetime
@@ -18,11 +19,12 @@ from typing import Any, Protocol
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
 from pydantic import BaseModel, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from ..jsontext import decoder_refusal
 from ..scene import SceneError
 
 log = logging.getLogger("lightlab.api")
@@ -45,16 +47,19 @@ class ErrorResponse(BaseModel):
 
 class ApiError(Exception):
     """An error answered as JSON; `headers` are added to the response (Retry-After, WWW-Authenticate),
-    `extra` to its `error` object (`current` of a stale version's 409)."""
+    `extra` to its `error` object (`current` of a stale version's 409). `failure` names a failure that
+    would happen again if the same job ran again (timeout, crash, memory): it is remembered a while."""
 
     def __init__(self, status: int, message: str, path: str | None = None,
-                 headers: dict[str, str] | None = None, extra: dict[str, Any] | None = None) -> None:
+                 headers: dict[str, str] | None = None, extra: dict[str, Any] | None = None,
+                 failure: str | None = None) -> None:
         super().__init__(message)
         self.status = status
         self.message = message
         self.path = path or None
         self.headers = headers or {}
         self.extra = extra or {}
+        self.failure = failure
 
     @classmethod
     def from_scene_error(cls, exc: SceneError, prefix: str = "") -> ApiError:
@@ -63,6 +68,10 @@ class ApiError(Exception):
         if exc.message.startswith("not valid JSON") or exc.message.startswith("not JSON data"):
             return cls(400, f"{prefix}: {exc.message}" if prefix else exc.message, prefix or None)
         return cls(422, f"{path}: {exc.message}" if path else exc.message, path)
+
+
+class ClientGoneError(Exception):
+    """The client closed its connection while its request waited for a job: nobody reads the answer."""
 
 
 class Versioned(Protocol):
@@ -114,10 +123,14 @@ DESCRIPTIONS = {
     409: "Conflict: the slug is taken, or the edit started from a stale version (the message says the current one)",
     413: "Request body or uploaded file too large",
     422: "Invalid value: `path` names it (for a scene, the JSON path of the first bad value)",
+    429: "This client is over a limit (render jobs per minute or at once, or wrong instructor tokens): retry after "
+         "`Retry-After` seconds",
     500: "A bug: logged with its traceback and an incident id; the response shows only the id",
     501: "The renderer cannot run on this server (a library is missing)",
-    503: "The render pool is saturated: retry after `Retry-After` seconds",
+    503: "The render pool is saturated, a render worker died, or the database is unreachable: retry after "
+         "`Retry-After` seconds",
     504: "The render took longer than the time limit",
+    507: "The store of uploaded meshes is full (its quota, or the disk) and nothing can be removed",
 }
 
 
@@ -184,6 +197,10 @@ async def http_exception_handler(request: Request, exc: Exception) -> JSONRespon
                405: f"{request.method} is not allowed on {request.url.path}"}.get(exc.status_code)
     if message is None:
         message = str(exc.detail) if exc.detail else "request failed"
+    if exc.status_code == 400 and exc.__cause__ is not None:  # FastAPI could not decode the JSON body
+        refusal = decoder_refusal(exc.__cause__)
+        message = f"the body is {refusal}" if refusal is not None else \
+            f"the body cannot be read as JSON ({type(exc.__cause__).__name__})"
     if exc.status_code == 405:
         # Starlette names the methods of the first route with this path only; list them all
         methods = allowed_methods(request.app, request.url.path)
@@ -198,8 +215,15 @@ async def api_error_handler(request: Request, exc: Exception) -> JSONResponse:
     return error_response(exc.status, exc.message, exc.path, exc.headers, exc.extra)
 
 
+async def client_gone_handler(request: Request, exc: Exception) -> Response:
+    # 499, as nginx logs it: the client closed the request; no one receives this answer
+    log.info("%s %s: the client went away; its job was cancelled", request.method, request.url.path)
+    return Response(status_code=499)
+
+
 def install_handlers(app: FastAPI) -> None:
     app.add_exception_handler(ApiError, api_error_handler)
+    app.add_exception_handler(ClientGoneError, client_gone_handler)
     app.add_exception_handler(RequestValidationError, request_validation_handler)
     app.add_exception_handler(StarletteHTTPException, http_exception_handler)
 
@@ -208,8 +232,8 @@ def install_handlers(app: FastAPI) -> None:
 
 
 class BodyTooLargeError(StarletteHTTPException):
-    def __init__(self, limit: int) -> None:
-        super().__init__(413, f"the request body is larger than the limit of {limit} bytes")
+    def __init__(self, limit: int, path: str) -> None:
+        super().__init__(413, f"the request body is larger than the limit of {limit} bytes for {path}")
 
 
 async def _send_json(send: Send, status: int, body: dict[str, Any], headers: dict[str, str] | None = None) -> None:
@@ -223,17 +247,17 @@ async def _send_json(send: Send, status: int, body: dict[str, Any], headers: dic
 class BodyLimitMiddleware:
     """413 for a request body over its limit: at once from Content-Length, or while it streams in.
 
-    `limits` maps a path prefix to its limit (the longest matching prefix wins); every other
-    path gets `default`.
+    `limits` maps a path pattern (a regular expression matched in full against the path) to its
+    limit, the first that matches winning; every other path gets `default`.
     """
 
     def __init__(self, app: ASGIApp, default: int, limits: dict[str, int] | None = None) -> None:
         self.app = app
         self.default = default
-        self.limits = sorted((limits or {}).items(), key=lambda kv: -len(kv[0]))
+        self.limits = [(re.compile(pattern), limit) for pattern, limit in (limits or {}).items()]
 
     def limit_for(self, path: str) -> int:
-        return next((limit for prefix, limit in self.limits if path.startswith(prefix)), self.default)
+        return next((limit for pattern, limit in self.limits if pattern.fullmatch(path)), self.default)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -249,7 +273,8 @@ class BodyLimitMiddleware:
                     await _send_json(send, 400, error_body(400, "the Content-Length header is not a number"))
                     return
         if declared is not None and declared > limit:
-            message = f"the request body ({declared} bytes) is larger than the limit of {limit} bytes"
+            message = (f"the request body ({declared} bytes) is larger than the limit of {limit} bytes "
+                       f"for {scope['path']}")
             await _send_json(send, 413, error_body(413, message), {"connection": "close"})
             return
         received = 0
@@ -260,7 +285,7 @@ class BodyLimitMiddleware:
             if message["type"] == "http.request":
                 received += len(message.get("body", b""))
                 if received > limit:
-                    raise BodyTooLargeError(limit)
+                    raise BodyTooLargeError(limit, scope["path"])
             return message
 
         await self.app(scope, limited_receive, send)

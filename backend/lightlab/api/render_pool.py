@@ -12,6 +12,11 @@ job that waited longer than `queue_timeout_s` (by default the time limit) for a 
 plain picklable values; a worker answers a value, or one of the errors the routes expect (an
 invalid scene, an unreadable mesh file), or a bug report whose traceback the server logs.
 
+Each worker may allocate at most `memory_bytes` (RLIMIT_DATA): a job past it fails with the kind
+`memory` and its worker is replaced, and a worker that dies (killed, or a native library that
+aborts) fails its job with `WorkerCrashedError` and is replaced before the next job. A job can be
+cancelled (its client went away): one still waiting never runs, one running has its worker killed.
+
 Workers start with the `spawn` method (no fork of a threaded server) and, unless `prestart`,
 only when the first job needs one.
 """
@@ -78,12 +83,36 @@ class FeedbackJob:
 
 
 @dataclass(frozen=True)
+class PrepareJob:
+    """Parse and check a scene too large to parse in the server (`lightlab.api.scenes.prepare`): answers
+    (canonical JSON, triangles, width, height), or an `api` error with its status and path."""
+
+    data: bytes
+    renderer: str
+    policy: Any  # lightlab.api.scenes.ScenePolicy (not imported here: the pool knows no scene code)
+    prefix: str = ""
+
+
+@dataclass(frozen=True)
 class MeshJob:
-    """Parse, check and store an uploaded mesh file: answers (id, vertex_count, triangle_count, created)."""
+    """Parse, check and store an uploaded mesh file: answers (id, vertex_count, triangle_count, created).
+
+    Past `quota_bytes` the oldest stored upload whose id is not in `referenced` is removed first.
+    """
 
     data: bytes
     file_type: str
     max_triangles: int
+    quota_bytes: int | None = None
+    referenced: frozenset[str] = frozenset()
+    min_free_bytes: int = 0
+
+
+@dataclass(frozen=True)
+class MeshJsonJob:
+    """A stored or shipped mesh as the gzip of its JSON (`lightlab.api.meshstore.mesh_json`)."""
+
+    name: str
 
 
 @dataclass(frozen=True)
@@ -100,7 +129,7 @@ class ReadCodeJob:
     text: str
 
 
-Job = RenderJob | CompareJob | MeshJob | CodeJob | ReadCodeJob | FeedbackJob
+Job = RenderJob | CompareJob | MeshJob | MeshJsonJob | CodeJob | ReadCodeJob | FeedbackJob | PrepareJob
 
 
 # --------------------------------------------------------------------------- errors
@@ -121,21 +150,38 @@ class JobTimeoutError(PoolError):
 
 
 class WorkerCrashedError(PoolError):
-    pass
+    """A worker that died (or never started); `signal` is the one that ended it, when one did."""
+
+    def __init__(self, message: str, signum: int | None = None) -> None:
+        super().__init__(message)
+        self.signal = signum
+
+    @property
+    def by_the_job(self) -> bool:
+        """Whether the job itself most likely killed it (a native library's crash or abort), so that
+        running it again would kill another worker; SIGKILL and SIGTERM come from outside."""
+        return self.signal in (signal.SIGSEGV, signal.SIGABRT, signal.SIGBUS, signal.SIGFPE, signal.SIGILL)
+
+
+class JobCancelledError(PoolError):
+    """The job was cancelled (its client went away) before it gave an answer."""
 
 
 class JobFailedError(Exception):
-    """The job's own error, from the worker: `kind` is scene | asset | mesh_limit | renderer | image | image_size |
-    code | bug.
+    """The job's own error, from the worker: `kind` is scene | asset | mesh_limit | upload_quota | renderer |
+    image | image_size | code | memory | api | bug.
 
-    `image` is an unreadable image (400), `image_size` one that is not of the viewport's size (422).
+    `image` is an unreadable image (400), `image_size` one that is not of the viewport's size (422),
+    `memory` a job that needed more than the worker's memory limit, `api` an error the service answers
+    as it is (`status`, from `PrepareJob`).
     """
 
-    def __init__(self, kind: str, message: str, path: str = "") -> None:
+    def __init__(self, kind: str, message: str, path: str = "", status: int = 0) -> None:
         super().__init__(message)
         self.kind = kind
         self.message = message
         self.path = path
+        self.status = status
 
 
 # --------------------------------------------------------------------------- the worker process
@@ -145,15 +191,30 @@ class JobFailedError(Exception):
 class WorkerConfig:
     upload_dir: str | None
     shipped_dir: str | None = None
-    max_cached_assets: int = 64
+    mesh_cache_bytes: int = 256 * 1024 * 1024
+    memory_bytes: int = 0  # 0: no limit
+
+
+def _limit_memory(memory_bytes: int) -> None:
+    """RLIMIT_DATA counts the heap and every private writable mapping (numpy's arrays, Mesa's buffers):
+    an allocation past it fails, as MemoryError in Python, instead of the machine swapping."""
+    if memory_bytes <= 0:
+        return
+    import resource
+
+    _, hard = resource.getrlimit(resource.RLIMIT_DATA)
+    limit = memory_bytes if hard == resource.RLIM_INFINITY else min(memory_bytes, hard)
+    resource.setrlimit(resource.RLIMIT_DATA, (limit, hard))
 
 
 def _worker_main(conn: multiprocessing.connection.Connection, config: WorkerConfig) -> None:
-    """The loop of one worker process: receive a job, answer ("ok", value) or ("error", kind, message, path)."""
+    """The loop of one worker process: receive a job, answer ("ok", value) or
+    ("error", kind, message, path, status)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C stops the server, which stops its workers
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # the pool is the parallelism; no thread pool per worker
     runner = _JobRunner(config)
+    _limit_memory(config.memory_bytes)  # after the imports: they are the same for every job
     conn.send(("ready", os.getpid()))
     while True:
         try:
@@ -165,9 +226,13 @@ def _worker_main(conn: multiprocessing.connection.Connection, config: WorkerConf
         try:
             reply: tuple[Any, ...] = ("ok", runner.run(job))
         except JobFailedError as exc:
-            reply = ("error", exc.kind, exc.message, exc.path)
+            reply = ("error", exc.kind, exc.message, exc.path, exc.status)
+        except MemoryError:
+            runner.forget_meshes()
+            limit = f" ({config.memory_bytes // (1024 * 1024)} MiB)" if config.memory_bytes else ""
+            reply = ("error", "memory", f"it needs more memory than a render worker may use{limit}", "", 0)
         except Exception:
-            reply = ("error", "bug", traceback.format_exc(), "")
+            reply = ("error", "bug", traceback.format_exc(), "", 0)
         try:
             conn.send(reply)
         except (EOFError, OSError):
@@ -183,7 +248,6 @@ class _JobRunner:
         self.config = config
         self._library_type = AssetLibrary
         self.library = self._new_library()
-        self.assets_seen: set[str] = set()
 
     def _new_library(self) -> Any:
         kwargs: dict[str, Any] = {"upload_dir": Path(self.config.upload_dir) if self.config.upload_dir else None}
@@ -191,9 +255,29 @@ class _JobRunner:
             kwargs["shipped_dir"] = Path(self.config.shipped_dir)
         return self._library_type(**kwargs)
 
+    def forget_meshes(self) -> None:
+        self.library = self._new_library()
+
+    def _bound_meshes(self) -> None:
+        """The library's decoded meshes stay under `mesh_cache_bytes`: past it they are all dropped
+        (a scene's meshes are loaded again by the next job that needs them)."""
+        cached = getattr(self.library, "_cache", {})
+        if sum(mesh.nbytes for mesh in cached.values()) > self.config.mesh_cache_bytes:
+            self.forget_meshes()
+
     def run(self, job: Job) -> Any:
+        try:
+            return self._run(job)
+        finally:
+            self._bound_meshes()
+
+    def _run(self, job: Job) -> Any:
         if isinstance(job, RenderJob):
             return self.render(job)
+        if isinstance(job, PrepareJob):
+            return self.prepare(job)
+        if isinstance(job, MeshJsonJob):
+            return self.mesh_json(job)
         if isinstance(job, CompareJob):
             return self.compare(job)
         if isinstance(job, MeshJob):
@@ -208,18 +292,43 @@ class _JobRunner:
 
     def _scene(self, scene_json: str) -> Any:
         from ..scene import SceneError, parse_scene
-        from ..scene.model import AssetMesh
 
         try:
-            scene = parse_scene(scene_json)
+            return parse_scene(scene_json)
         except SceneError as exc:
             raise JobFailedError("scene", exc.message, exc.path) from None
-        names = {o.mesh.asset for o in scene.objects if isinstance(o.mesh, AssetMesh)}
-        self.assets_seen |= names
-        if len(self.assets_seen) > self.config.max_cached_assets:  # keep the library's mesh cache bounded
-            self.library = self._new_library()
-            self.assets_seen = set(names)
-        return scene
+
+    def prepare(self, job: PrepareJob) -> tuple[str, int, int, int]:
+        from ..meshes import AssetError
+        from .errors import ApiError
+        from .scenes import prepare
+
+        def triangles(name: str) -> int:
+            try:
+                return int(self.library.resolve(name).triangle_count)
+            except AssetError:
+                raise
+            except Exception as exc:  # a damaged store, read by an older library: said, not a bug
+                raise AssetError(f"the mesh {name!r} cannot be read ({type(exc).__name__})") from None
+
+        try:
+            prepared = prepare(job.data, renderer=job.renderer, policy=job.policy, triangles_of=triangles,
+                               prefix=job.prefix)
+        except ApiError as exc:
+            raise JobFailedError("api", exc.message, exc.path or "", exc.status) from None
+        return prepared.canonical, prepared.triangles, prepared.width, prepared.height
+
+    def mesh_json(self, job: MeshJsonJob) -> bytes:
+        import gzip
+
+        from ..meshes import AssetError
+        from .meshstore import mesh_json
+
+        try:
+            mesh = self._new_library().resolve(job.name)  # not kept: the server caches the answer
+        except AssetError as exc:
+            raise JobFailedError("asset", str(exc)) from None
+        return gzip.compress(mesh_json(job.name, mesh), compresslevel=6, mtime=0)
 
     def render(self, job: RenderJob) -> bytes:
         from ..compare import png_bytes
@@ -307,20 +416,27 @@ class _JobRunner:
 
     def store_mesh(self, job: MeshJob) -> tuple[str, int, int, bool]:
         from ..meshes import AssetError
-        from ..meshes.assets import MeshTooLargeError, content_id
+        from ..meshes.assets import MeshTooLargeError, UploadQuotaError, content_id
 
         # A throwaway library: an upload is parsed once and stored, and its mesh must not stay in the
-        # cache of the library that renders (only scene assets are counted for its bounded reset).
+        # cache of the library that renders.
         library = self._new_library()
         ident = content_id(job.data)
         upload_dir = Path(self.config.upload_dir) if self.config.upload_dir else None
         if upload_dir is not None and (upload_dir / f"{ident}.npz").exists():
-            mesh = library.resolve(ident)
-            return ident, mesh.vertex_count, mesh.triangle_count, False
+            try:
+                mesh = library.resolve(ident)
+                return ident, mesh.vertex_count, mesh.triangle_count, False
+            except AssetError:
+                pass  # a damaged store: this upload replaces it
         try:
-            stored_id, stored = library.store_upload(job.data, job.file_type, job.max_triangles)
+            stored_id, stored = library.store_upload(job.data, job.file_type, job.max_triangles,
+                                                     quota_bytes=job.quota_bytes, referenced=job.referenced,
+                                                     min_free_bytes=job.min_free_bytes)
         except MeshTooLargeError as exc:
             raise JobFailedError("mesh_limit", str(exc)) from None
+        except UploadQuotaError as exc:
+            raise JobFailedError("upload_quota", str(exc)) from None
         except AssetError as exc:
             raise JobFailedError("asset", str(exc)) from None
         return stored_id, stored.vertex_count, stored.triangle_count, True
@@ -366,11 +482,12 @@ class _Worker:
             self.process.join(1.0)
             code = self.process.exitcode
             how = f"signal {-code}" if code is not None and code < 0 else f"exit code {code}"
-            raise WorkerCrashedError(f"the render worker died ({how})") from None
+            raise WorkerCrashedError(f"the render worker died while it worked on this ({how}); a new one takes "
+                                     "its place", -code if code is not None and code < 0 else None) from None
         if reply[0] == "ok":
             return reply[1]
-        _, kind, message, path = reply
-        raise JobFailedError(kind, message, path)
+        _, kind, message, path, status = reply
+        raise JobFailedError(kind, message, path, status)
 
     def stop(self, *, kill: bool) -> None:
         if not kill and self.process.is_alive():
@@ -386,27 +503,40 @@ class _Worker:
         self.conn.close()
 
 
+class _Ticket:
+    """What `cancel` needs of a submitted job: whether it was cancelled, and the worker running it."""
+
+    def __init__(self) -> None:
+        self.cancelled = False
+        self.worker: _Worker | None = None
+
+
 class RenderPool:
     """At most `workers` jobs at once, `queue` more waiting; see the module docstring."""
 
     def __init__(self, *, workers: int, queue: int, timeout_s: float, upload_dir: Path | None,
-                 shipped_dir: Path | None = None, queue_timeout_s: float | None = None) -> None:
+                 shipped_dir: Path | None = None, queue_timeout_s: float | None = None,
+                 memory_bytes: int = 0, mesh_cache_bytes: int = 256 * 1024 * 1024) -> None:
         self.workers = workers
         self.capacity = workers + queue
         self.timeout_s = timeout_s
         self.queue_timeout_s = timeout_s if queue_timeout_s is None else queue_timeout_s
         self.config = WorkerConfig(upload_dir=str(upload_dir) if upload_dir else None,
-                                   shipped_dir=str(shipped_dir) if shipped_dir else None)
+                                   shipped_dir=str(shipped_dir) if shipped_dir else None,
+                                   mesh_cache_bytes=mesh_cache_bytes, memory_bytes=memory_bytes)
         self._lock = threading.Lock()
         self._slots = threading.BoundedSemaphore(workers)
         self._idle: list[_Worker] = []
         self._busy: set[_Worker] = set()
+        self._tickets: dict[concurrent.futures.Future[Any], _Ticket] = {}
         self._pending = 0
         self._closed = False
         self._mean_job_s = 1.0  # moving average of job times, for Retry-After
         self._executor = self._new_executor()
         self.completed = 0
         self.failed = 0
+        self.cancelled = 0
+        self.crashed = 0
 
     # ------------------------------------------------------------------ public
 
@@ -419,18 +549,36 @@ class RenderPool:
                 raise PoolSaturatedError(self._retry_after(), f"the render pool is busy ({self._pending} jobs running "
                                     "or waiting); try again shortly")
             self._pending += 1
+        ticket = _Ticket()
         try:
-            future = self._executor.submit(self._run, job)
+            future = self._executor.submit(self._run, job, ticket)
         except RuntimeError:  # the executor was shut down in between
             with self._lock:
                 self._pending -= 1
             raise PoolSaturatedError(5, "the server is shutting down") from None
+        with self._lock:
+            self._tickets[future] = ticket
         future.add_done_callback(self._done)
         return future
 
     async def run(self, job: Job) -> Any:
         """`submit` and wait without blocking the event loop; a cancelled waiter does not cancel the job."""
         return await asyncio.shield(asyncio.wrap_future(self.submit(job)))
+
+    def cancel(self, future: concurrent.futures.Future[Any]) -> None:
+        """Stop a job nobody waits for any more: one not started never runs, a running one has its worker
+        killed (and replaced by the next job). Its future fails with `JobCancelledError`."""
+        if future.cancel():
+            return
+        with self._lock:
+            ticket = self._tickets.get(future)
+            if ticket is None:
+                return  # already done
+            ticket.cancelled = True
+            worker = ticket.worker
+        if worker is not None and worker.process.is_alive():
+            with contextlib.suppress(OSError):
+                worker.process.kill()
 
     def warm_up(self) -> None:
         """Start the workers now, in the background, so the first job does not wait for one."""
@@ -452,11 +600,17 @@ class RenderPool:
 
         threading.Thread(target=start, name="lightlab-render-warmup", daemon=True).start()
 
+    def worker_pids(self) -> list[int]:
+        with self._lock:
+            workers = [*self._idle, *self._busy]
+        return sorted(w.process.pid for w in workers if w.process.pid is not None)
+
     def stats(self) -> dict[str, Any]:
         with self._lock:
             return {"workers": self.workers, "capacity": self.capacity, "pending": self._pending,
                     "running_workers": len(self._idle) + len(self._busy), "completed": self.completed,
-                    "failed": self.failed, "timeout_s": self.timeout_s}
+                    "failed": self.failed, "cancelled": self.cancelled, "crashed": self.crashed,
+                    "timeout_s": self.timeout_s, "memory_bytes": self.config.memory_bytes}
 
     def open(self) -> None:
         """Take jobs again after `close` (an app whose lifespan runs more than once)."""
@@ -487,9 +641,12 @@ class RenderPool:
         waiting = max(self._pending - self.workers + 1, 1)
         return max(1, min(60, math.ceil(self._mean_job_s * waiting / self.workers)))
 
-    def _done(self, _: concurrent.futures.Future[Any]) -> None:
+    def _done(self, future: concurrent.futures.Future[Any]) -> None:
         with self._lock:
             self._pending -= 1
+            self._tickets.pop(future, None)
+            if future.cancelled() or isinstance(future.exception(), JobCancelledError):
+                self.cancelled += 1
 
     def _take_worker(self) -> _Worker:
         with self._lock:
@@ -511,15 +668,27 @@ class RenderPool:
         if not keep:
             worker.stop(kill=True)
 
-    def _run(self, job: Job) -> Any:
+    def _wait_for_slot(self, ticket: _Ticket) -> None:
+        """A free worker slot, in short waits so that a cancelled job leaves the queue at once."""
+        deadline = time.monotonic() + self.queue_timeout_s
+        while not self._slots.acquire(timeout=min(0.25, max(deadline - time.monotonic(), 0.0))):
+            if ticket.cancelled:
+                raise JobCancelledError("the job was cancelled while it waited for a worker")
+            if time.monotonic() >= deadline:
+                raise PoolSaturatedError(self._retry_after(), "no render worker became free within "
+                                         f"{self.queue_timeout_s:g} s; try again shortly")
+
+    def _run(self, job: Job, ticket: _Ticket) -> Any:
         waited = time.monotonic()
-        if not self._slots.acquire(timeout=self.queue_timeout_s):
-            raise PoolSaturatedError(self._retry_after(), "no render worker became free within "
-                                     f"{self.queue_timeout_s:g} s; try again shortly")
+        self._wait_for_slot(ticket)
         try:
             if self._closed:
                 raise PoolSaturatedError(5, "the server is shutting down")
+            if ticket.cancelled:
+                raise JobCancelledError("the job was cancelled before it started")
             worker = self._take_worker()
+            with self._lock:
+                ticket.worker = worker
             healthy = False
             started = time.monotonic()
             try:
@@ -527,7 +696,13 @@ class RenderPool:
                 healthy = True
                 return result
             except JobFailedError as exc:
-                healthy = exc.kind != "bug"
+                healthy = exc.kind not in ("bug", "memory")  # a worker that ran out of memory starts afresh
+                raise
+            except WorkerCrashedError:
+                if ticket.cancelled:
+                    raise JobCancelledError("the job was cancelled while it ran; its worker was stopped") from None
+                with self._lock:
+                    self.crashed += 1
                 raise
             finally:
                 self._give_back(worker, healthy)
@@ -541,4 +716,3 @@ class RenderPool:
                 log.debug("job %s: waited %.3f s, ran %.3f s", type(job).__name__, started - waited, elapsed)
         finally:
             self._slots.release()
-

@@ -237,12 +237,19 @@ class Health(BaseModel):
     database_revision: str | None
     lessons: int
     lesson_errors: list[str] = Field(description="lesson files that were skipped, with why")
-    renderers: list[str] = Field(description="the fixed-function renderers, which /api/compare takes")
-    draw_renderers: list[str] = Field(description="every renderer /api/render takes: those, and pyrender's "
+    renderers: list[str] = Field(description="the fixed-function renderers that run here, which /api/compare takes")
+    draw_renderers: list[str] = Field(description="every renderer /api/render takes here: those, and pyrender's "
                                                   "physically based drawing of the same scene")
+    unavailable_renderers: dict[str, str] = Field(description="renderers that cannot run on this server, each "
+                                                              "with why (Mesa missing): they answer 501")
     render_pool: dict[str, Any]
     render_cache: dict[str, int]
-    limits: dict[str, int | float]
+    caches: dict[str, dict[str, int]] = Field(description="the other caches, each bounded in bytes")
+    clients: dict[str, int] = Field(description="clients with render jobs remembered, their jobs running, "
+                                                "and jobs refused (429) so far")
+    failures: dict[str, int] = Field(description="failed renders remembered, and the answers given from them")
+    limits: dict[str, int | float | None] = Field(description="every limit the service enforces, by its setting's "
+                                                              "name (LIGHTLAB_<NAME> in the environment)")
 
 
 # --------------------------------------------------------------------------- code

@@ -38,7 +38,8 @@ def running_lab(base_url: str | None, start_timeout_s: float = 60.0) -> Iterator
     port = _free_port()
     url = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryDirectory(prefix="lightlab-crosscheck-") as data_dir:
-        env = {**os.environ, "LIGHTLAB_INSTRUCTOR_TOKEN": os.environ.get("LIGHTLAB_INSTRUCTOR_TOKEN", "crosscheck")}
+        token = os.environ.get("LIGHTLAB_INSTRUCTOR_TOKEN", "crosscheck-token-0123456789")
+        env = {**os.environ, "LIGHTLAB_INSTRUCTOR_TOKEN": token}
         env.pop("DATABASE_URL", None)  # a throwaway SQLite database in data_dir
         log_path = Path(data_dir) / "lab.log"
         # The lab's output goes to a file: a pipe nobody reads would fill up and block the lab.

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ..scene.model import AssetMesh, CubeMesh, InlineMesh, PlaneMesh, SphereMesh, TorusMesh
@@ -33,3 +35,19 @@ def build_mesh(spec: MeshSpecType, assets: AssetLibrary = DEFAULT_LIBRARY, path:
     indices = np.array(spec.indices, dtype=np.int64).reshape(-1, 3)
     colors = None if spec.colors is None else np.array(spec.colors, dtype=np.float64).reshape(-1, 4)
     return Mesh(positions=positions, normals=normals, indices=indices, colors=colors)
+
+
+def scene_triangles(spec: MeshSpecType, triangles_of: Callable[[str], int]) -> int:
+    """Triangles `build_mesh(spec)` makes, without making them (the spec's generation rules);
+    `triangles_of(name)` answers an asset's count (raising AssetError for an unknown one)."""
+    if isinstance(spec, SphereMesh):
+        return 2 * spec.slices * (spec.stacks - 1)  # the pole rows emit one triangle per cell
+    if isinstance(spec, CubeMesh):
+        return 12
+    if isinstance(spec, PlaneMesh):
+        return 2 * spec.nx * spec.nz
+    if isinstance(spec, TorusMesh):
+        return 2 * spec.sides * spec.rings
+    if isinstance(spec, AssetMesh):
+        return triangles_of(spec.asset)
+    return len(spec.indices)

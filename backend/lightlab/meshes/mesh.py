@@ -36,3 +36,9 @@ class Mesh:
     @property
     def triangle_count(self) -> int:
         return len(self.indices)
+
+    @property
+    def nbytes(self) -> int:
+        """The bytes its arrays hold (what a cache of meshes counts)."""
+        extra = 0 if self.colors is None else self.colors.nbytes
+        return self.positions.nbytes + self.normals.nbytes + self.indices.nbytes + extra

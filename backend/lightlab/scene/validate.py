@@ -8,12 +8,14 @@ the CLI, the service and (through the shared bad-scene vectors) the browser.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
 from pydantic_core import ErrorDetails
 
+from .. import jsontext
 from .model import Scene
 
 # Discriminator tags pydantic puts into error locations; they are not part of the JSON path.
@@ -142,23 +144,55 @@ def _first_error(exc: ValidationError) -> SceneError:
     return SceneError(format_path(loc), message)
 
 
-def parse_scene(data: str | bytes | dict[str, Any]) -> Scene:
+@dataclass(frozen=True)
+class SceneLimits:
+    """What a server takes beyond the format's own rules, checked on the decoded JSON before the model
+    validates it, so that an oversized scene costs no validation at all."""
+
+    max_depth: int = jsontext.MAX_DEPTH
+    max_inline_vertices: int | None = None
+    max_inline_triangles: int | None = None
+
+
+def _check_inline_sizes(raw: dict[str, Any], limits: SceneLimits) -> None:
+    objects = raw.get("objects")
+    if not isinstance(objects, list):
+        return  # the model says what is wrong with it
+    for k, obj in enumerate(objects):
+        mesh = obj.get("mesh") if isinstance(obj, dict) else None
+        if not isinstance(mesh, dict):
+            continue
+        for key, limit, what in (("positions", limits.max_inline_vertices, "positions"),
+                                 ("indices", limits.max_inline_triangles, "triangles")):
+            items = mesh.get(key)
+            if limit is not None and isinstance(items, list) and len(items) > limit:
+                raise SceneError(f"objects[{k}].mesh.{key}",
+                                 f"has {len(items)} {what}; this server takes at most {limit} in an inline mesh "
+                                 "(upload a larger mesh as a file and use it as an asset)")
+
+
+def parse_scene(data: str | bytes | dict[str, Any], limits: SceneLimits | None = None) -> Scene:
     """Validate a scene given as JSON text or as already-decoded JSON.
 
-    Raises `SceneError` naming the first bad value.
+    Raises `SceneError` naming the first bad value; JSON nested deeper than `limits.max_depth` or
+    with an integer of more than Python's 4,300 digits is "not valid JSON", never a crash.
     """
+    limits = limits or SceneLimits()
     if isinstance(data, dict):
         try:
             text = json.dumps(data, allow_nan=True)
-        except (TypeError, ValueError) as exc:
-            raise SceneError("", f"not JSON data: {exc}") from exc
+        except (TypeError, ValueError, RecursionError) as exc:
+            raise SceneError("", f"not JSON data: {exc}") from None
     else:
         try:
             text = data.decode("utf-8") if isinstance(data, bytes) else data
         except UnicodeDecodeError as exc:
             raise SceneError("", f"not a JSON text: byte {exc.start} is not UTF-8") from None
     try:
-        raw = json.loads(text, parse_constant=lambda c: c)  # NaN stays visible, as a string, for pydantic
+        # NaN stays visible, as a string, for pydantic to name
+        raw = jsontext.loads(text, max_depth=limits.max_depth, parse_constant=lambda c: c)
+    except jsontext.JsonTextError as exc:
+        raise SceneError("", str(exc)) from None
     except json.JSONDecodeError as exc:
         raise SceneError("", f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from exc
     if not isinstance(raw, dict):
@@ -167,11 +201,18 @@ def parse_scene(data: str | bytes | dict[str, Any]) -> Scene:
         got = raw.get("format")
         if got is None:
             raise SceneError("format", 'is required and must be "lightlab-scene/1"')
-        raise SceneError("format", f'must be "lightlab-scene/1" (got {json.dumps(got)})')
+        raise SceneError("format", f'must be "lightlab-scene/1" (got {_shown(got)})')
+    _check_inline_sizes(raw, limits)
     try:
         return Scene.model_validate_json(text)
     except ValidationError as exc:
         raise _first_error(exc) from None
+
+
+def _shown(value: Any, at_most: int = 60) -> str:
+    """`value` as JSON, cut short: an error message never repeats a megabyte of the request."""
+    text = json.dumps(value)
+    return text if len(text) <= at_most else text[:at_most] + "..."
 
 
 def load_scene(path: str | Path) -> Scene:

@@ -118,7 +118,7 @@ export function instructorMode(opener: HTMLButtonElement, page: InstructorPage, 
         + 'your name are kept for this tab only: closing it, or signing out, forgets them.'),
       h('label', { for: 'instructor-token' }, 'Instructor token'), token,
       h('p', { class: 'hint', id: 'instructor-token-hint' }, 'The token the lab\'s service was started with '
-        + '(lightlab serve --token, or LIGHTLAB_INSTRUCTOR_TOKEN).'),
+        + '(LIGHTLAB_INSTRUCTOR_TOKEN or lightlab serve --token-file; without either, the file instructor-token in its data folder).'),
       h('label', { for: 'instructor-name' }, 'Your name'), name,
       h('p', { class: 'hint', id: 'instructor-name-hint' }, 'Shown as the author of what you save, and to another '
         + 'instructor whose edit meets yours.'),

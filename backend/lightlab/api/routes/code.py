@@ -5,14 +5,11 @@ from __future__ import annotations
 import json
 
 from fastapi import APIRouter, Request
-from starlette.concurrency import run_in_threadpool
 
 from ..deps import StateDep
 from ..errors import ApiError, responses
 from ..render_pool import CodeJob, ReadCodeJob
-from ..scenes import prepare
 from ..schemas import CodeFold, CodeNumber, CodePublic, CodeScene
-from ._pool import pool_errors
 from .render import SCENE_BODY
 
 router = APIRouter(prefix="/code", tags=["code"])
@@ -27,22 +24,20 @@ PROGRAM_BODY = {
 
 
 @router.post("", summary="The OpenGL program of a scene", response_model=CodePublic,
-             responses=responses(400, 413, 422, 503, 504), openapi_extra=SCENE_BODY)
+             responses=responses(400, 413, 422, 429, 503, 504), openapi_extra=SCENE_BODY)
 async def write_code(request: Request, state: StateDep) -> CodePublic:
     """The complete C program that draws the scene (as `lightlab code` writes it): it builds into a
     GLUT window, or with `-DLIGHTLAB_OFFSCREEN` into one frame through OSMesa. `numbers` says which
     scene field each number stands for, `folds` which lines hold a mesh's arrays."""
     body = await request.body()
-    prepared = await run_in_threadpool(prepare, body, renderer="reference", settings=state.settings,
-                                       meshes=state.meshes)
-    with pool_errors():
-        text, numbers, folds = await state.pool.run(CodeJob(prepared.canonical))
+    prepared = await state.jobs.prepare(request, body, renderer="reference")
+    text, numbers, folds = await state.jobs.run(request, CodeJob(prepared.canonical))
     return CodePublic(code=text, numbers=[CodeNumber(line=a, start=b, end=c, path=d) for a, b, c, d in numbers],
                       folds=[CodeFold(first=a, last=b, label=c) for a, b, c in folds])
 
 
 @router.post("/read", summary="The scene a program draws", response_model=CodeScene,
-             responses=responses(400, 413, 422, 503, 504), openapi_extra=PROGRAM_BODY)
+             responses=responses(400, 413, 422, 429, 503, 504), openapi_extra=PROGRAM_BODY)
 async def read_code(request: Request, state: StateDep) -> CodeScene:
     """Read a program in the lab's subset of C back into a scene. What the reader cannot take is
     a 422 naming its line (`path`: `line 12`) and what it takes instead."""
@@ -55,6 +50,5 @@ async def read_code(request: Request, state: StateDep) -> CodeScene:
         raise ApiError(400, "the program holds a NUL character")
     if not text.strip():
         raise ApiError(400, "the request has no program: send the C program as the body (text/plain)")
-    with pool_errors():
-        canonical = await state.pool.run(ReadCodeJob(text))
+    canonical = await state.jobs.run(request, ReadCodeJob(text))
     return CodeScene(scene=json.loads(canonical))

@@ -8,16 +8,14 @@ from typing import get_args
 
 from fastapi import APIRouter, Request
 from PIL import Image, UnidentifiedImageError
-from starlette.concurrency import run_in_threadpool
 
+from ..cache import cache_key
 from ..deps import StateDep
 from ..errors import ApiError, responses
 from ..render_pool import CompareJob
-from ..scenes import prepare
 from ..schemas import SCENE_REF, CompareResult
 from ._multipart import file_field, multipart_body, read_form, read_limited, text_field
-from ._pool import pool_errors
-from .render import Renderer
+from .render import Renderer, require_available
 
 router = APIRouter(tags=["compare"])
 
@@ -67,7 +65,7 @@ def _check_png(data: bytes, width: int, height: int) -> None:
     "/compare",
     summary="Compare an image with the server's render",
     response_model=CompareResult,
-    responses=responses(400, 413, 422, 501, 503, 504),
+    responses=responses(400, 413, 422, 429, 501, 503, 504),
     openapi_extra=COMPARE_BODY,
 )
 async def compare(request: Request, state: StateDep) -> CompareResult:
@@ -75,17 +73,18 @@ async def compare(request: Request, state: StateDep) -> CompareResult:
     renderer's triangle-id buffer deciding which differences lie on edges, and a diff heatmap."""
     settings = state.settings
     async with read_form(request, expected='a "scene" field (JSON) and an "image" part (PNG)',
-                         max_part_bytes=settings.max_body_bytes) as form:
+                         max_part_bytes=settings.max_scene_bytes) as form:
         scene_text = text_field(form, "scene")
         renderer = text_field(form, "renderer", required=False) or "reference"
         if renderer not in get_args(Renderer):
-            raise ApiError(422, f"renderer: must be one of {', '.join(get_args(Renderer))} (got {renderer!r})",
+            raise ApiError(422, f"renderer: must be one of {', '.join(get_args(Renderer))} (got {renderer!r:.40})",
                            "renderer")
+        require_available(state, renderer)
         assert scene_text is not None
-        prepared = await run_in_threadpool(prepare, scene_text, renderer=renderer, settings=settings,
-                                           meshes=state.meshes, prefix="scene")
-        image = await read_limited(file_field(form, "image"), "image", settings.max_body_bytes)
-        _check_png(image, prepared.scene.viewport.width, prepared.scene.viewport.height)
-    with pool_errors(scene_prefix="scene"):
-        figures, heatmap_png = await state.pool.run(CompareJob(prepared.canonical, image, renderer))
+        prepared = await state.jobs.prepare(request, scene_text, renderer=renderer, prefix="scene")
+        image = await read_limited(file_field(form, "image"), "image", settings.max_image_bytes)
+        _check_png(image, prepared.width, prepared.height)
+    figures, heatmap_png = await state.jobs.run(request, CompareJob(prepared.canonical, image, renderer),
+                                                scene_prefix="scene",
+                                                remember=cache_key(prepared.canonical, f"compare/{renderer}"))
     return CompareResult(renderer=renderer, **figures, heatmap_png_base64=base64.b64encode(heatmap_png).decode())

@@ -34,7 +34,7 @@ from ...presets import SLUG_MAX, SLUG_PATTERN
 from ..cache import cache_key, etag_matches
 from ..deps import AppState, InstructorDep, SessionDep, StateDep, bearer, require_instructor
 from ..errors import ApiError, responses, stale_version
-from ..render_pool import CompareJob, FeedbackJob, JobFailedError, PoolError, RenderJob
+from ..render_pool import CompareJob, FeedbackJob, RenderJob
 from ..scenes import PreparedScene, prepare
 from ..schemas import (
     SCENE_REF,
@@ -55,7 +55,6 @@ from ..schemas import (
     ExerciseVersionSummary,
 )
 from ._multipart import file_field, multipart_body, read_form, read_limited, text_field
-from ._pool import pool_errors
 from .compare import _check_png
 
 log = logging.getLogger("lightlab.api")
@@ -66,7 +65,7 @@ RENDERER = "reference"
 SlugPath = Annotated[str, Path(description="the exercise's slug", max_length=200)]
 VersionPath = Annotated[int, Path(description="a version number", ge=1, le=2**31 - 1)]
 Credentials = Annotated[HTTPAuthorizationCredentials | None, Depends(bearer)]
-WRITE_ERRORS = (400, 401, 403, 413, 422)
+WRITE_ERRORS = (400, 401, 403, 413, 422, 429, 503)
 CONTENT = ("title", "description", "author", "start_scene", "target_scene", "unlocked", "hints", "tolerance")
 CSV_COLUMNS = ("name", "at", "passed", "message", "first_success", "exercise_version")
 
@@ -130,7 +129,9 @@ def _full(exercise: Exercise) -> ExerciseFull:
 
 
 def _prepared(state: AppState, scene: str | dict[str, Any], prefix: str) -> PreparedScene:
-    return prepare(scene, renderer=RENDERER, settings=state.settings, meshes=state.meshes, prefix=prefix)
+    """An instructor's scene (stored, or in a write's body, bounded by its size), checked here."""
+    return prepare(scene, renderer=RENDERER, policy=state.jobs.policy, triangles_of=state.meshes.triangles,
+                   prefix=prefix)
 
 
 def _check_content(state: AppState, content: dict[str, Any]) -> None:
@@ -205,7 +206,7 @@ def csv_cell(value: object) -> str:
 # --------------------------------------------------------------------------- instructors
 
 
-@router.get("", summary="List the exercises", response_model=ExercisesPublic, responses=responses(401, 403))
+@router.get("", summary="List the exercises", response_model=ExercisesPublic, responses=responses(401, 403, 429, 503))
 def list_exercises(_: InstructorDep, session: SessionDep) -> ExercisesPublic:
     """Every exercise (not deleted) by slug, with how many checks students made (instructor token)."""
     counts = crud.attempt_counts(session)
@@ -266,7 +267,7 @@ def update_exercise(_: InstructorDep, slug: SlugPath, body: ExerciseUpdate, stat
 
 @router.delete("/{slug}", summary="Delete an exercise", status_code=204, response_class=Response,
                responses={204: {"description": "Deleted (its history and attempts are kept)"},
-                          **responses(401, 403, 404, 409, 422)})
+                          **responses(401, 403, 429, 503, 404, 409, 422)})
 def delete_exercise(_: InstructorDep, slug: SlugPath, session: SessionDep,
                     version: Annotated[int | None, Query(ge=1, le=2**31 - 1,
                                                          description="the version the deletion started from; "
@@ -290,7 +291,7 @@ def _version_summary(row: ExerciseVersion) -> ExerciseVersionSummary:
 
 
 @router.get("/{slug}/versions", summary="The history of an exercise", response_model=ExerciseVersionsPublic,
-            responses=responses(401, 403, 404, 422))
+            responses=responses(401, 403, 429, 503, 404, 422))
 def list_versions(_: InstructorDep, slug: SlugPath, session: SessionDep) -> ExerciseVersionsPublic:
     """Every version, newest first; a deleted exercise's too (a rollback restores it). Instructor token: the
     versions hold the target scenes."""
@@ -305,7 +306,7 @@ def list_versions(_: InstructorDep, slug: SlugPath, session: SessionDep) -> Exer
 
 
 @router.get("/{slug}/versions/{version}", summary="One version of an exercise",
-            response_model=ExerciseVersionPublic, responses=responses(401, 403, 404, 422))
+            response_model=ExerciseVersionPublic, responses=responses(401, 403, 429, 503, 404, 422))
 def get_version(_: InstructorDep, slug: SlugPath, version: VersionPath,
                 session: SessionDep) -> ExerciseVersionPublic:
     """The whole content the exercise had at `version`, its target scene included (instructor token); a
@@ -350,7 +351,7 @@ def rollback_exercise(_: InstructorDep, slug: SlugPath, body: ExerciseRollback,
     responses={200: {"content": {"text/csv": {"schema": {"type": "string"}}},
                      "description": "JSON, or with `format=csv` a CSV file with a header row: "
                                     f"{','.join(CSV_COLUMNS)}"},
-               **responses(401, 403, 404, 422)},
+               **responses(401, 403, 429, 503, 404, 422)},
 )
 def list_attempts(_: InstructorDep, slug: SlugPath, session: SessionDep,
                   format: Annotated[Literal["json", "csv"], Query(description="json, or csv for a spreadsheet")]
@@ -378,14 +379,14 @@ def list_attempts(_: InstructorDep, slug: SlugPath, session: SessionDep,
 
 
 @router.get("/{slug}", summary="One exercise", response_model=ExerciseFull | ExercisePublic,
-            responses=responses(401, 403, 404, 422))
-def get_exercise(slug: SlugPath, state: StateDep, session: SessionDep, credentials: Credentials,
+            responses=responses(401, 403, 429, 503, 404, 422))
+def get_exercise(slug: SlugPath, request: Request, state: StateDep, session: SessionDep, credentials: Credentials,
                  full: Annotated[bool, Query(description="with the instructor token: the target scene, author and "
                                                          "times too")] = False) -> ExerciseFull | ExercisePublic:
     """What a student needs: the start scene, the unlocked paths, hints, the rule and the target's image URL
     (not the target scene); `?full=1` with the instructor token gives the exercise whole."""
     if full:
-        require_instructor(state, credentials)
+        require_instructor(request, state, credentials)
     exercise = _get(session, slug)
     return _full(exercise) if full else _public(exercise)
 
@@ -401,11 +402,12 @@ def get_exercise(slug: SlugPath, state: StateDep, session: SessionDep, credentia
                              "it reveals nothing of the scene); `Cache-Control: no-cache` has the browser ask with "
                              "`If-None-Match` (304)."},
         304: {"description": "Not modified: `If-None-Match` named the ETag of the current target"},
-        **responses(404, 422, 501, 503, 504),
+        **responses(404, 422, 429, 501, 503, 504),
     },
 )
 async def target_png(
     slug: SlugPath,
+    request: Request,
     state: StateDep,
     v: Annotated[int | None, Query(ge=1, le=2**31 - 1, description="the exercise's version, as `target_image` "
                                    "gives it, so that a browser's cache tells versions apart")] = None,
@@ -419,9 +421,8 @@ async def target_png(
     # guessed scene gives. The entry is in a namespace of its own (/api/render never answers "hit" or 304
     # for it), and the ETag is the picture's digest, which says nothing the picture does not.
     key = cache_key(prepared.canonical, f"exercise-target/{RENDERER}")
-    with pool_errors(scene_prefix="target_scene"):
-        png, hit = await state.cache.get_or_create(key, lambda: state.pool.submit(RenderJob(prepared.canonical,
-                                                                                            RENDERER)))
+    png, hit = await state.jobs.cached(request, key, RenderJob(prepared.canonical, RENDERER),
+                                       scene_prefix="target_scene")
     etag = f'"{hashlib.sha256(png).hexdigest()[:32]}"'
     headers = {"ETag": etag, "Cache-Control": "no-cache", "X-Lightlab-Cache": "hit" if hit else "miss"}
     if etag_matches(if_none_match, etag):
@@ -438,15 +439,15 @@ def _verdict(figures: dict[str, Any], tolerance: Tolerance) -> str:
             f"inside a triangle {'differ' if inside != 1 else 'differs'}; passing needs {tolerance.describe()}.")
 
 
-async def _explain(state: AppState, target: PreparedScene, student: PreparedScene, image: bytes,
+async def _explain(request: Request, state: AppState, target: PreparedScene, student: PreparedScene, image: bytes,
                    unlocked: list[str]) -> dict[str, Any] | None:
-    """The feedback engine's findings, or None when it gave none in the pool's time limit (the verdict stands
-    without them: the check is answered and recorded either way)."""
+    """The feedback engine's findings, or None when it gave none (the pool's time limit, the client's limits:
+    the verdict stands without them, and the check is answered and recorded either way)."""
     try:
-        feedback = await state.pool.run(FeedbackJob(target.canonical, student.canonical, image, tuple(unlocked)))
-    except (PoolError, JobFailedError) as exc:
-        detail = exc.message if isinstance(exc, JobFailedError) else str(exc)
-        log.error("no feedback for a check (%s): %s", type(exc).__name__, detail)
+        feedback = await state.jobs.run(request, FeedbackJob(target.canonical, student.canonical, image,
+                                                             tuple(unlocked)))
+    except ApiError as exc:
+        log.error("no feedback for a check (%s): %s", exc.status, exc.message)
         return None
     assert isinstance(feedback, dict)
     return feedback
@@ -464,7 +465,7 @@ def _record(state: AppState, exercise: Exercise, name: str, passed: bool, messag
     "/{slug}/check",
     summary="Check a student's image against the target",
     response_model=ExerciseCheck,
-    responses=responses(400, 404, 413, 422, 501, 503, 504),
+    responses=responses(400, 404, 413, 422, 429, 501, 503, 504),
     openapi_extra=CHECK_BODY,
 )
 async def check(slug: SlugPath, request: Request, state: StateDep) -> ExerciseCheck:
@@ -476,37 +477,38 @@ async def check(slug: SlugPath, request: Request, state: StateDep) -> ExerciseCh
         raise _not_found(slug)
     settings = state.settings
     async with read_form(request, expected='a "scene" field (JSON), an "image" part (PNG) and a "name" field',
-                         max_part_bytes=settings.max_body_bytes) as form:
+                         max_part_bytes=settings.max_scene_bytes) as form:
         name = student_name(text_field(form, "name"))
         scene_text = text_field(form, "scene")
         assert scene_text is not None
         exercise = await run_in_threadpool(_load, state, slug)
-        student = await run_in_threadpool(_prepared, state, scene_text, "scene")
+        student = await state.jobs.prepare(request, scene_text, renderer=RENDERER, prefix="scene")
         start = await run_in_threadpool(_prepared, state, exercise.start_scene, "start_scene")
         target = await run_in_threadpool(_prepared, state, exercise.target_scene, "target_scene")
         unlocked = list(exercise.unlocked)
-        locked = first_locked_change(filled(start.scene), filled(student.scene), unlocked)
+        locked = first_locked_change(filled(start.scene), student.data(), unlocked)
         if locked is not None:
             raise ApiError(422, locked.message(unlocked), locked.path)
-        image = await read_limited(file_field(form, "image"), "image", settings.max_body_bytes)
-        _check_png(image, target.scene.viewport.width, target.scene.viewport.height)
+        image = await read_limited(file_field(form, "image"), "image", settings.max_image_bytes)
+        _check_png(image, target.width, target.height)
     tolerance = Tolerance.of(exercise.tolerance)
-    with pool_errors(scene_prefix="target_scene"):
-        figures, heatmap_png = await state.pool.run(CompareJob(target.canonical, image, RENDERER,
-                                                               tolerance.max_channel_diff, tolerance.min_matching))
+    figures, heatmap_png = await state.jobs.run(request, CompareJob(target.canonical, image, RENDERER,
+                                                                    tolerance.max_channel_diff,
+                                                                    tolerance.min_matching),
+                                                scene_prefix="target_scene")
     passed = bool(figures["agree"])
     if passed and student.canonical != target.canonical:
         # the image must be what the student's scene draws (by the exercise's rule, as the cross-check
         # proves browser and reference agree by the format's): the target's own picture sent with another
         # scene is no answer
-        with pool_errors(scene_prefix="scene"):
-            own, _ = await state.pool.run(CompareJob(student.canonical, image, RENDERER,
-                                                     tolerance.max_channel_diff, tolerance.min_matching))
+        own, _ = await state.jobs.run(request, CompareJob(student.canonical, image, RENDERER,
+                                                          tolerance.max_channel_diff, tolerance.min_matching),
+                                      scene_prefix="scene")
         if not own["agree"]:
             raise ApiError(422, "image: it is not what this scene draws (compared with the reference renderer's "
                                 "image of the scene sent by the format's rule): send snapshot() of the scene itself",
                            "image")
-    feedback = None if passed else await _explain(state, target, student, image, unlocked)
+    feedback = None if passed else await _explain(request, state, target, student, image, unlocked)
     message = _verdict(figures, tolerance)
     if feedback is not None and isinstance(feedback.get("message"), str) and feedback["message"]:
         message = feedback["message"]

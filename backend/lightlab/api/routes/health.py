@@ -15,6 +15,7 @@ router = APIRouter(tags=["health"])
 @router.get("/health", summary="Service status", response_model=Health)
 def health(state: StateDep) -> Health:
     s = state.settings
+    unavailable = dict(state.unavailable_renderers)
     return Health(
         status="ok",
         version=__version__,
@@ -22,11 +23,13 @@ def health(state: StateDep) -> Health:
         database_revision=state.database_revision,
         lessons=len(state.lessons.lessons),
         lesson_errors=[f"{name}: {why}" for name, why in state.lessons.errors],
-        renderers=list(RENDERERS),
-        draw_renderers=list(RENDERERS + PBR_RENDERERS),
+        renderers=[name for name in RENDERERS if name not in unavailable],
+        draw_renderers=[name for name in RENDERERS + PBR_RENDERERS if name not in unavailable],
+        unavailable_renderers=unavailable,
         render_pool=state.pool.stats(),
         render_cache=state.cache.stats(),
-        limits={"max_body_bytes": s.max_body_bytes, "max_upload_bytes": s.max_upload_bytes,
-                "max_upload_triangles": s.max_upload_triangles, "max_viewport_pixels": s.max_viewport_pixels,
-                "max_scene_triangles": s.max_scene_triangles, "render_timeout_s": s.render_timeout_s},
+        caches={"mesh_json": state.meshes.json_cache.stats()},
+        clients=state.jobs.limiter.stats(),
+        failures=state.jobs.failures.stats(),
+        limits=s.limits(),
     )

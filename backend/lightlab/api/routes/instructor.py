@@ -20,7 +20,7 @@ class InstructorCheck(BaseModel):
 
 
 @router.get("/check", summary="Check the instructor token", response_model=InstructorCheck,
-            responses=responses(401, 403))
+            responses=responses(401, 403, 429, 503))
 def check(_: InstructorDep) -> InstructorCheck:
     """200 with the right `Authorization: Bearer <token>`; writes nothing."""
     return InstructorCheck(ok=True)

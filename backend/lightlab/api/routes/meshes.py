@@ -2,21 +2,20 @@
 
 from __future__ import annotations
 
+import gzip
 from pathlib import PurePosixPath
 from typing import Annotated
 
 from fastapi import APIRouter, Path, Request, Response
 from starlette.concurrency import run_in_threadpool
 
-from ...meshes import AssetError
 from ...meshes.assets import FORMATS
-from ..deps import StateDep
+from ..deps import AppState, StateDep
 from ..errors import ApiError, responses
-from ..meshstore import NAME_PATTERN
-from ..render_pool import MeshJob
+from ..meshstore import is_mesh_name, referenced_uploads
+from ..render_pool import MeshJob, MeshJsonJob
 from ..schemas import MeshData, MeshInfo, ShippedMesh, ShippedMeshes
 from ._multipart import file_field, multipart_body, read_form, read_limited
-from ._pool import pool_errors
 
 router = APIRouter(prefix="/meshes", tags=["meshes"])
 
@@ -34,12 +33,13 @@ UPLOAD_BODY = multipart_body(
     response_model=MeshInfo,
     responses={200: {"model": MeshInfo, "description": "The same file was uploaded before"},
                201: {"description": "Stored: use it in a scene as `{\"asset\": id}`"},
-               **responses(400, 413, 422, 503, 504)},
+               **responses(400, 413, 422, 429, 503, 504, 507)},
     openapi_extra=UPLOAD_BODY,
 )
 async def upload_mesh(request: Request, state: StateDep, response: Response) -> MeshInfo:
     """OBJ, STL, PLY, OFF or GLB, read with trimesh and stored under the sha256 of the file. A broken
-    or hostile file, or one over the limits (file size, triangles), gets 400 or 413 saying why."""
+    or hostile file, or one over the limits (file size, triangles), gets 400 or 413 saying why. Past the
+    upload quota the oldest upload that no preset or exercise uses is removed; 507 when none can be."""
     settings = state.settings
     async with read_form(request, expected='a "file" part (the mesh file)', max_part_bytes=64 * 1024) as form:
         upload = file_field(form, "file")
@@ -52,13 +52,19 @@ async def upload_mesh(request: Request, state: StateDep, response: Response) -> 
         data = await read_limited(upload, "file", settings.max_upload_bytes)
         if not data:
             raise ApiError(400, "file: the file is empty", "file")
-    with pool_errors(asset_status=400):
-        ident, vertex_count, triangle_count, created = await state.pool.run(
-            MeshJob(data, suffix, settings.max_upload_triangles))
+    referenced = await run_in_threadpool(_referenced, state)
+    ident, vertex_count, triangle_count, created = await state.jobs.run(
+        request, MeshJob(data, suffix, settings.max_upload_triangles, quota_bytes=settings.upload_quota_bytes,
+                         referenced=referenced, min_free_bytes=settings.min_free_disk_bytes), asset_status=400)
     state.meshes.remember(ident, vertex_count, triangle_count)
     response.status_code = 201 if created else 200
     response.headers["Location"] = f"/api/meshes/{ident}"
     return MeshInfo(id=ident, vertex_count=vertex_count, triangle_count=triangle_count)
+
+
+def _referenced(state: AppState) -> frozenset[str]:
+    with state.sessions() as session:
+        return referenced_uploads(session, (lesson.scene for lesson in state.lessons.lessons.values()))
 
 
 @router.get("", summary="The meshes shipped with the lab", response_model=ShippedMeshes)
@@ -81,17 +87,22 @@ async def list_shipped_meshes(state: StateDep) -> ShippedMeshes:
     summary="A mesh's vertices and triangles",
     response_model=MeshData,
     responses={200: {"description": "positions, normals (n, 3), indices (m, 3), colors (n, 4) or null"},
-               **responses(404)},
+               **responses(404, 429, 503)},
 )
 async def get_mesh(name: Annotated[str, Path(description="a shipped asset's name (teapot, gem) or an upload's id",
                                              max_length=200)],
-                   state: StateDep) -> Response:
-    """Exactly the arrays the backend's renderers draw for `{"asset": name}`, so the browser draws the same."""
-    if not NAME_PATTERN.match(name):
+                   request: Request, state: StateDep) -> Response:
+    """Exactly the arrays the backend's renderers draw for `{"asset": name}`, so the browser draws the same.
+    Sent gzip-compressed to a client that accepts it."""
+    if not is_mesh_name(name):
         raise ApiError(404, f"no mesh {name!r} (shipped: {', '.join(state.meshes.shipped_names())}; "
                             "or the id of an uploaded mesh)")
-    try:
-        body = await run_in_threadpool(state.meshes.json_bytes, name)
-    except AssetError as exc:
-        raise ApiError(404, str(exc)) from None
-    return Response(body, media_type="application/json", headers={"Cache-Control": "public, max-age=3600"})
+    body = state.meshes.json_cache.get(name)
+    if body is None:
+        body = await state.jobs.run(request, MeshJsonJob(name), asset_status=404)
+        assert isinstance(body, bytes)
+        state.meshes.json_cache.put(name, body)
+    headers = {"Cache-Control": "public, max-age=3600", "Vary": "Accept-Encoding"}
+    if "gzip" in request.headers.get("accept-encoding", "").lower():
+        return Response(body, media_type="application/json", headers={**headers, "Content-Encoding": "gzip"})
+    return Response(gzip.decompress(body), media_type="application/json", headers=headers)

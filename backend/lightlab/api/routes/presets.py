@@ -38,7 +38,7 @@ router = APIRouter(prefix="/presets", tags=["presets"])
 
 SlugPath = Annotated[str, Path(description="the preset's slug", max_length=200)]
 VersionPath = Annotated[int, Path(description="a version number", ge=1, le=2**31 - 1)]
-WRITE_ERRORS = (400, 401, 403, 413, 422)
+WRITE_ERRORS = (400, 401, 403, 413, 422, 429, 503)
 
 
 def _summary_fields(item: Lesson | Preset, course: Course | None = None) -> dict[str, Any]:
@@ -93,7 +93,7 @@ WritableSlug = Annotated[str, Depends(_writable_slug)]
 
 def _checked_scene(state: AppState, scene: dict[str, Any]) -> dict[str, Any]:
     """The scene as given, once it is valid and every asset it names exists (else 422 at `scene.<path>`)."""
-    check_assets(parse(scene, "scene"), state.meshes, "scene")
+    check_assets(parse(scene, "scene", state.jobs.policy.limits), state.meshes.triangles, "scene")
     return scene
 
 
@@ -121,7 +121,7 @@ def list_presets(state: StateDep, session: SessionDep) -> PresetsPublic:
 
 
 @router.get("/{slug}", summary="One preset, with its scene", response_model=PresetPublic,
-            responses=responses(404))
+            responses=responses(404, 503))
 def get_preset(slug: SlugPath, state: StateDep, session: SessionDep) -> PresetPublic:
     lesson = state.lessons.lessons.get(slug)
     if lesson is not None:
@@ -140,7 +140,7 @@ def _version_summary(row: PresetVersion) -> PresetVersionSummary:
 
 
 @router.get("/{slug}/versions", summary="The history of an instructor preset", response_model=PresetVersionsPublic,
-            responses=responses(404))
+            responses=responses(404, 503))
 def list_versions(slug: SlugPath, state: StateDep, session: SessionDep) -> PresetVersionsPublic:
     """Every version, newest first; a deleted preset's too (a rollback restores it)."""
     if slug in state.lessons.lessons:
@@ -156,7 +156,7 @@ def list_versions(slug: SlugPath, state: StateDep, session: SessionDep) -> Prese
 
 
 @router.get("/{slug}/versions/{version}", summary="One version of an instructor preset",
-            response_model=PresetVersionPublic, responses=responses(404))
+            response_model=PresetVersionPublic, responses=responses(404, 503))
 def get_version(slug: SlugPath, version: VersionPath, session: SessionDep) -> PresetVersionPublic:
     if not _valid_slug(slug):
         raise _not_found(slug)
@@ -229,7 +229,7 @@ def rollback_preset(_: InstructorDep, slug: WritableSlug, body: PresetRollback,
 
 @router.delete("/{slug}", summary="Delete an instructor preset", status_code=204, response_class=Response,
                responses={204: {"description": "Deleted (its history is kept)"},
-                          **responses(401, 403, 404, 409, 422)})
+                          **responses(401, 403, 429, 503, 404, 409, 422)})
 def delete_preset(_: InstructorDep, slug: WritableSlug, session: SessionDep,
                   version: Annotated[int | None, Query(ge=1, le=2**31 - 1,
                                                        description="the version the deletion started from; "

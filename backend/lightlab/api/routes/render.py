@@ -5,15 +5,13 @@ from __future__ import annotations
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, Header, Query, Request, Response
-from starlette.concurrency import run_in_threadpool
 
 from ..cache import etag_matches
 from ..deps import StateDep
-from ..errors import responses
+from ..errors import ApiError, responses
 from ..render_pool import RenderJob
-from ..scenes import key_of, prepare
+from ..scenes import key_of
 from ..schemas import SCENE_REF
-from ._pool import pool_errors
 
 router = APIRouter(tags=["render"])
 
@@ -29,6 +27,13 @@ SCENE_BODY = {
 }
 
 
+def require_available(state: StateDep, renderer: str) -> None:
+    """501 for a renderer this server cannot run (Mesa missing), before any work is done."""
+    reason = state.unavailable_renderers.get(renderer)
+    if reason is not None:
+        raise ApiError(501, f"renderer: {renderer!r} cannot run on this server: {reason}", "renderer")
+
+
 @router.post(
     "/render",
     summary="Draw a scene",
@@ -38,7 +43,7 @@ SCENE_BODY = {
               "description": "The frame as an opaque RGB PNG of the viewport's size. `ETag` identifies the scene "
                              "and renderer; `X-Lightlab-Cache` says hit or miss."},
         304: {"description": "Not modified: `If-None-Match` named this scene's ETag"},
-        **responses(400, 413, 422, 501, 503, 504),
+        **responses(400, 413, 422, 429, 501, 503, 504),
     },
     openapi_extra=SCENE_BODY,
 )
@@ -53,16 +58,14 @@ async def render(
 ) -> Response:
     """The scene drawn by `renderer`. Identical scenes (after validation, whatever their key order,
     spacing or left-out defaults) are drawn once and then served from the cache."""
+    require_available(state, renderer)
     body = await request.body()
-    prepared = await run_in_threadpool(prepare, body, renderer=renderer, settings=state.settings,
-                                       meshes=state.meshes)
+    prepared = await state.jobs.prepare(request, body, renderer=renderer)
     key = key_of(prepared, renderer)
     etag = f'"{key}"'
     headers = {"ETag": etag, "Cache-Control": "no-cache"}
     if etag_matches(if_none_match, etag):
         return Response(status_code=304, headers=headers)
-    with pool_errors():
-        png, hit = await state.cache.get_or_create(
-            key, lambda: state.pool.submit(RenderJob(prepared.canonical, renderer)))
+    png, hit = await state.jobs.cached(request, key, RenderJob(prepared.canonical, renderer))
     headers["X-Lightlab-Cache"] = "hit" if hit else "miss"
     return Response(png, media_type="image/png", headers=headers)

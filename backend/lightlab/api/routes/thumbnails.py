@@ -25,7 +25,6 @@ from ..deps import AppState, StateDep
 from ..errors import ApiError, responses
 from ..render_pool import RenderJob
 from ..scenes import PreparedScene, key_of, parse, prepare
-from ._pool import pool_errors
 
 router = APIRouter(tags=["presets"])
 
@@ -69,7 +68,7 @@ def thumbnail_scene(state: AppState, slug: str) -> PreparedScene:
     viewport = parse(data, "scene").viewport
     width, height = thumbnail_size(viewport.width, viewport.height, max_pixels=state.settings.max_viewport_pixels)
     return prepare({**data, "viewport": {"width": width, "height": height}}, renderer=RENDERER,
-                   settings=state.settings, meshes=state.meshes, prefix="scene")
+                   policy=state.jobs.policy, triangles_of=state.meshes.triangles, prefix="scene")
 
 
 def _slots(request: Request, state: AppState) -> asyncio.Semaphore:
@@ -117,8 +116,8 @@ async def thumbnail(
     hit = png is not None
     if png is None:
         async with _slots(request, state):
-            with pool_errors(scene_prefix="scene"):
-                png, hit = await state.cache.get_or_create(
-                    key, lambda: state.pool.submit(RenderJob(prepared.canonical, RENDERER)))
+            # exempt from the client's limits: the presets are few and each is drawn once, then cached
+            png, hit = await state.jobs.cached(request, key, RenderJob(prepared.canonical, RENDERER),
+                                               scene_prefix="scene", exempt=True)
     headers["X-Lightlab-Cache"] = "hit" if hit else "miss"
     return Response(png, media_type="image/png", headers=headers)

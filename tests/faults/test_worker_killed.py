@@ -47,10 +47,8 @@ def test_a_worker_killed_mid_job_gives_a_clear_error_and_is_replaced(render_lab:
     assert not request.is_alive()
 
     response = answer["killed"]
-    error = error_of(response)  # a JSON error of 4xx or 5xx, never 500
-    # The contract (notes/hostile-contract.md): 503 with Retry-After. Tighten to
-    # `error_of(response, 503)` and `int(response.headers["Retry-After"]) > 0` once that lands.
-    assert response.status_code >= 500, response.text
+    error = error_of(response, 503)  # the contract (notes/hostile-contract.md): 503 with Retry-After
+    assert int(response.headers["Retry-After"]) > 0
     assert "died" in error["message"], error
 
     # later requests succeed, on a new worker

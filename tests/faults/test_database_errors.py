@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import socket
 import sqlite3
 import time
 from collections.abc import Iterator
@@ -93,6 +94,19 @@ def test_a_postgres_server_that_is_not_there_is_unavailability() -> None:
     found = database_unavailable(error)
     assert found is not None and found.cause == "cannot connect to the server" and not found.reads_work, found
     assert "127.0.0.1" not in found.message()  # where the database lives is for the log, not for clients
+
+
+def test_a_postgres_server_that_does_not_answer_is_given_up_on_within_the_connect_timeout() -> None:
+    with socket.socket() as silent:  # the handshake completes (the backlog), then no byte ever comes back
+        silent.bind(("127.0.0.1", 0))
+        silent.listen(8)
+        engine = make_engine(f"postgresql+psycopg://lab@127.0.0.1:{silent.getsockname()[1]}/lab", connect_timeout_s=2)
+        started = time.monotonic()
+        error = raised(engine, "SELECT 1")
+        waited = time.monotonic() - started
+    assert waited < 6, waited
+    found = database_unavailable(error, engine_timeouts(engine))
+    assert found is not None and found.cause == "the server did not answer within 2 s", found
 
 
 def test_a_pool_with_no_free_connection_is_unavailability(sqlite_engine: Engine) -> None:

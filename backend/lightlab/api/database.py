@@ -9,11 +9,12 @@ serve this now" into that answer:
 - a `DBAPIError` whose connection SQLAlchemy found broken (`connection_invalidated`), and every
   `InterfaceError` (the driver's connection is closed or unusable);
 - an `OperationalError` of the driver that means the server or file cannot serve: psycopg's failure to
-  connect (no SQLSTATE), a lost connection (class 08), the server shutting down or refusing
-  connections (57, 55000), out of resources (53: too many connections, disk full), an I/O error (58),
-  a lock not granted within the lock timeout (55P03) or a statement cancelled (57014); SQLite's
-  busy and locked database, a file it cannot open, read or write (`SQLITE_BUSY`, `SQLITE_LOCKED`,
-  `SQLITE_CANTOPEN`, `SQLITE_IOERR`, `SQLITE_FULL`, `SQLITE_READONLY`, `SQLITE_PROTOCOL`).
+  connect (no SQLSTATE; no answer within the connect timeout), a lost connection (class 08), the
+  server shutting down or refusing connections (57, 55000), out of resources (53: too many
+  connections, disk full), an I/O error (58), a lock not granted within the lock timeout (55P03) or a
+  statement cancelled (57014); SQLite's busy and locked database, a file it cannot open, read or
+  write (`SQLITE_BUSY`, `SQLITE_LOCKED`, `SQLITE_CANTOPEN`, `SQLITE_IOERR`, `SQLITE_FULL`,
+  `SQLITE_READONLY`, `SQLITE_PROTOCOL`).
 
 Any other database error (no such table, a constraint a route did not expect) is a bug and goes on to
 the catch-all 500, which logs its traceback. The outage is logged once with its cause, as a warning
@@ -112,8 +113,11 @@ def _postgres_unavailable(orig: BaseException, t: Timeouts) -> Unavailable | Non
         return Unavailable("the connection to it is unusable")
     if not isinstance(orig, psycopg.OperationalError):
         return None
+    timeout = getattr(psycopg.errors, "ConnectionTimeout", None)  # psycopg >= 3.1.8
+    if timeout is not None and isinstance(orig, timeout):
+        return Unavailable(f"the server did not answer within {t.connect_s} s")
     sqlstate = orig.sqlstate
-    if sqlstate is None:  # raised by libpq itself: refused, timed out, host not found, connection lost
+    if sqlstate is None:  # raised by libpq itself: refused, host not found, connection lost
         return Unavailable("cannot connect to the server" if "connection failed" in str(orig)
                            else "the connection to it failed")
     why = _POSTGRES_UNAVAILABLE.get(sqlstate) or _POSTGRES_UNAVAILABLE.get(sqlstate[:2])

@@ -52,12 +52,13 @@ def main() -> int:
             serve(Path(tmp), database_url=args.postgres, env=UNTHROTTLED) as server:
         run = run_corpus(server, corpus(server.limits))
         after = everyday_work(server)
-        logged = incidents(server, run)
+        logged = incidents(server)
     print(f"hostile corpus: {len(run.results)} cases in {run.seconds:.1f} s; idle {run.idle / MiB:.0f} MiB, "
           f"peak {run.peak / MiB:.0f} MiB (the server's process tree, resident)")
     print(table(run))
     print("after the corpus: " + ("health, a render, a comparison and a preset write all fine" if not after
                                   else "; ".join(after)))
+    print("heaviest cases: " + ", ".join(f"{case} {over / MiB:+.0f} MiB" for case, over in run.heaviest()))
     if logged:
         print(f"the server logged {len(logged)} unexpected errors, the first: {logged[0]}")
     failures = run.failures()

@@ -8,7 +8,6 @@ import json
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from datetime import datetime
 
 from .corpus import AUTH, FORM_TYPE, JSON_TYPE, VALID_PNG, Case, form_part, multipart, scene_text, setup_requests
 from .harness import CLOSED, Answer, MemorySampler, Server, exchange, tree_rss
@@ -112,8 +111,21 @@ class Run:
     results: list[Result]
     idle: int  # bytes, before the corpus
     peak: int  # bytes, the largest the tree was during it
-    group_peaks: dict[str, int] = field(default_factory=dict)
+    case_peaks: dict[str, int] = field(default_factory=dict)  # by case id: the largest the tree was while it ran
     seconds: float = 0.0
+
+    @property
+    def group_peaks(self) -> dict[str, int]:
+        peaks: dict[str, int] = {}
+        for result in self.results:
+            group = result.case.group
+            peaks[group] = max(peaks.get(group, 0), self.case_peaks.get(result.case.id, 0))
+        return peaks
+
+    def heaviest(self, count: int = 5) -> list[tuple[str, int]]:
+        """The cases during which the tree was largest: (case id, bytes over idle)."""
+        ranked = sorted(self.case_peaks.items(), key=lambda kv: -kv[1])[:count]
+        return [(case, peak - self.idle) for case, peak in ranked]
 
     @property
     def over_idle(self) -> int:
@@ -132,7 +144,7 @@ def run_corpus(server: Server, cases: Iterable[Case]) -> Run:
     started = time.monotonic()
     with MemorySampler(server.process.pid) as sampler:
         for case in cases:
-            with sampler.stretch(case.group):
+            with sampler.stretch(case.id):
                 sent_at = time.time()
                 try:
                     answer = send(server, case)
@@ -168,9 +180,9 @@ def everyday_work(server: Server) -> list[str]:
     return problems
 
 
-def incidents(server: Server, run: Run | None = None) -> list[str]:
+def incidents(server: Server) -> list[str]:
     """The unexpected errors in the server's log, one line each: the log line that announced it (an incident's
-    500, or an error after the client went), the exception it ended in, and the case sent just before."""
+    500, or an error after the client went) and the exception it ended in."""
     lines = server.log().splitlines()
     found = []
     header = ""
@@ -185,21 +197,10 @@ def incidents(server: Server, run: Run | None = None) -> list[str]:
                                       or not lines[k].strip()):
                 k += 1
             exception = lines[k].strip() if k < len(lines) else "(the log ends inside the traceback)"
-            found.append(f"{header or 'a traceback'} -> {exception}{_during(header, run)}")
+            found.append(f"{header or 'a traceback'} -> {exception}")
             header = ""
         k += 1
     if header:
-        found.append(header + _during(header, run))
+        found.append(header)
     return found
 
-
-def _during(header: str, run: Run | None) -> str:
-    """` (after sending <case>)` for a log line stamped after that case was sent and before the next."""
-    if run is None or len(header) < 23:
-        return ""
-    try:
-        at = datetime.strptime(header[:23], "%Y-%m-%d %H:%M:%S,%f").timestamp()
-    except ValueError:
-        return ""
-    before = [r for r in run.results if r.started <= at + 0.05]
-    return f" (after sending {before[-1].case.id})" if before else ""

@@ -29,8 +29,8 @@ from dataclasses import dataclass
 import pytest
 
 from .conftest import FIGURES_KEY
-from .corpus import burst_cases, corpus, wrong_token_cases
-from .harness import UNTHROTTLED, Server, postgres_database, serve
+from .corpus import Case, burst_cases, corpus, wrong_token_cases
+from .harness import UNTHROTTLED, Answer, Server, postgres_database, serve
 from .runner import Result, Run, everyday_work, incidents, judge, run_corpus, send
 
 MiB = 1024 * 1024
@@ -55,7 +55,7 @@ def outcome(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFac
     with contextlib_database(request.param) as url, serve(tmp, database_url=url, env=UNTHROTTLED) as server:
         run = run_corpus(server, corpus(server.limits))
         after = everyday_work(server)
-        yield Outcome(request.param, run, after, incidents(server, run))
+        yield Outcome(request.param, run, after, incidents(server))
 
 
 def contextlib_database(kind: str) -> contextlib.AbstractContextManager[str | None]:
@@ -98,10 +98,11 @@ def test_memory_stays_within_the_bound(outcome: Outcome, request: pytest.Fixture
                "over_idle_mib": run.over_idle / MiB, "bound_mib": MEMORY_BOUND / MiB}
     request.node.user_properties.append((FIGURES_KEY, json.dumps(figures)))
     by_group = ", ".join(f"{group} {(peak - run.idle) / MiB:+.0f} MiB" for group, peak in run.group_peaks.items())
+    heaviest = ", ".join(f"{case} {over / MiB:+.0f} MiB" for case, over in run.heaviest())
     if run.over_idle > MEMORY_BOUND:
         pytest.fail(f"the server's process tree reached {run.peak / MiB:.0f} MiB, {run.over_idle / MiB:.0f} MiB over "
                     f"its idle {run.idle / MiB:.0f} MiB (bound: +{MEMORY_BOUND / MiB:.0f} MiB); peaks by group: "
-                    f"{by_group}", pytrace=False)
+                    f"{by_group}; the heaviest cases: {heaviest}", pytrace=False)
 
 
 def test_the_service_does_its_everyday_work_afterwards(outcome: Outcome) -> None:
@@ -151,8 +152,30 @@ def test_the_client_is_served_again_once_it_waits(default_server: Server) -> Non
     assert answer.status == 200, Result(case, answer, judge(case, answer)).line()
 
 
-def test_the_corpus_has_every_group() -> None:
-    groups = {case.group for case in corpus()}
-    assert groups == {"json", "http", "scenes", "meshes", "png", "multipart"}
-    ids = [case.id for case in corpus()]
+def test_the_corpus_has_every_group_and_unique_names() -> None:
+    cases = corpus()
+    assert {case.group for case in cases} == {"json", "http", "scenes", "meshes", "png", "multipart"}
+    ids = [case.id for case in cases]
     assert len(ids) == len(set(ids)), "case names must be unique"
+    assert all(500 not in case.statuses for case in cases)
+
+
+def test_the_judge_finds_what_is_wrong_with_an_answer() -> None:
+    """The corpus's verdicts can fail: a 500, the wrong status, a message without the words, a body that is
+    not the error shape, a slow answer and a 429 without Retry-After are each found."""
+    case = Case("json", "example", "POST", "/api/render", lambda: b"", frozenset({400, 429}), ("nested|deep",))
+
+    def answer(status: int, message: str, seconds: float = 0.1, retry_after: bool = False) -> Answer:
+        body = json.dumps({"error": {"status": status, "message": message}}).encode()
+        headers = {"content-type": "application/json"} | ({"retry-after": "3"} if retry_after else {})
+        return Answer(status, headers, body, seconds)
+
+    assert judge(case, answer(400, "not valid JSON: nested 1000 levels deep")) == []
+    assert judge(case, answer(429, "too many deep jobs", retry_after=True)) == []
+    assert judge(case, answer(500, "internal error")) == ["500", "status"]
+    assert judge(case, answer(422, "viewport: too large")) == ["status"]
+    assert judge(case, answer(400, "not valid JSON")) == ["message lacks 'nested|deep'"]
+    assert judge(case, answer(400, "nested too deeply", seconds=11)) == ["too slow"]
+    assert judge(case, answer(429, "too many nested jobs")) == ["no Retry-After"]
+    plain = Answer(400, {"content-type": "text/plain"}, b"Invalid HTTP request received.", 0.1)
+    assert judge(case, plain) == ["not the JSON error shape"]

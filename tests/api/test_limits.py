@@ -314,3 +314,15 @@ def test_health_reports_every_limit(client: TestClient) -> None:
                  "client_jobs_per_minute", "client_burst", "client_concurrent_jobs", "auth_failures_allowed"):
         assert name in health["limits"], name
     assert health["caches"]["mesh_json"]["max_bytes"] == health["limits"]["mesh_cache_bytes"]
+
+
+def test_the_docs_list_every_limit_with_its_default() -> None:
+    import re
+
+    docs = (Path(__file__).resolve().parents[2] / "docs" / "limits.md").read_text()
+    rows = dict(re.findall(r"^\| `([a-z_]+)` \| ([^|]+?) \|", docs, flags=re.MULTILINE))
+    defaults = Settings(instructor_token="t" * 16).limits()
+    assert sorted(rows) == sorted(defaults)
+    for name, value in defaults.items():
+        shown = "(render_timeout_s)" if value is None else f"{value:g}" if isinstance(value, float) else str(value)
+        assert rows[name].split(" (")[0] == shown.split(" (")[0] or rows[name] == shown, (name, rows[name], value)

@@ -24,7 +24,7 @@ from typing import Any
 import httpx
 import pytest
 
-from .test_layout_and_access import AXE, SHOTS
+from .test_layout_and_access import SHOTS, inject_axe
 
 TOKEN = "browser-test-token"  # the conftest's service's instructor token (conftest._make_app)
 PATH = "objects.0.material.shininess"
@@ -129,7 +129,7 @@ def host(chromium: Any, host_url: str, server_url: str) -> Iterator[Any]:
 
 
 def frame_axe(frame: Any) -> list[dict[str, Any]]:
-    frame.add_script_tag(path=str(AXE))
+    inject_axe(frame)
     found = frame.evaluate("""async () => {
         const r = await axe.run(document, { resultTypes: ['violations'] });
         return r.violations.map((v) => ({ id: v.id, impact: v.impact, help: v.help,

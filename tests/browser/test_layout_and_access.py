@@ -171,8 +171,14 @@ def test_at_820x1180_a_tablet_held_upright_everything_works_by_touch(sized: Any)
     lab.page.screenshot(path=str(SHOTS / "lab-820x1180-after-touch.png"))
 
 
+def inject_axe(target: Any) -> None:
+    """axe-core into a page or frame, evaluated through the DevTools protocol: the page's
+    Content-Security-Policy (its own scripts only) refuses a script tag that a test adds."""
+    target.evaluate(AXE.read_text() + "\n;0")
+
+
 def axe_violations(lab: LabPage) -> list[dict[str, Any]]:
-    lab.page.add_script_tag(path=str(AXE))
+    inject_axe(lab.page)
     found = lab.page.evaluate("""async () => {
         const r = await axe.run(document, { resultTypes: ['violations'] });
         return r.violations.map((v) => ({ id: v.id, impact: v.impact, help: v.help,

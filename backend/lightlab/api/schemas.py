@@ -146,6 +146,8 @@ class CoursePublic(BaseModel):
 class PresetsPublic(BaseModel):
     data: list[PresetSummary]
     count: int
+    unavailable: str | None = Field(default=None, description="only while the database is unreachable: why the "
+                                    "instructors' presets are missing (the lessons are listed all the same)")
 
 
 class VersionSummary(BaseModel):

@@ -8,15 +8,18 @@ next version. A deleted preset keeps its history and can be restored by a rollba
 from __future__ import annotations
 
 import dataclasses
+import logging
 import re
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Depends, Path, Query, Response
+from sqlalchemy.exc import SQLAlchemyError
 
 from ...db import crud
 from ...db.models import Preset, PresetVersion
 from ...presets import SLUG_MAX, SLUG_PATTERN, Lesson
 from ...presets.course import Course
+from ..database import database_unavailable
 from ..deps import AppState, InstructorDep, SessionDep, StateDep
 from ..errors import ApiError, responses, stale_version
 from ..scenes import check_assets, parse
@@ -33,6 +36,8 @@ from ..schemas import (
     PresetVersionsPublic,
     PresetVersionSummary,
 )
+
+log = logging.getLogger("lightlab.api")
 
 router = APIRouter(prefix="/presets", tags=["presets"])
 
@@ -112,11 +117,20 @@ def _stale(exc: crud.StaleVersionError, session: SessionDep) -> ApiError:
 
 @router.get("", summary="List the presets", response_model=PresetsPublic)
 def list_presets(state: StateDep, session: SessionDep) -> PresetsPublic:
-    """The lesson presets (`source: "lesson"`), then the instructors' (`source: "instructor"`), each by slug."""
+    """The lesson presets (`source: "lesson"`), then the instructors' (`source: "instructor"`), each by slug.
+    While the database is unreachable the lessons are still listed, and `unavailable` says why the
+    instructors' presets are missing."""
     lessons = sorted(state.lessons.lessons.values(), key=lambda lesson: lesson.slug)
     data = [PresetSummary(**_summary_fields(lesson, state.lessons.course)) for lesson in lessons]
-    data += [PresetSummary(**_summary_fields(p)) for p in crud.list_presets(session)
-             if p.slug not in state.lessons.lessons]
+    try:
+        stored = crud.list_presets(session)
+    except SQLAlchemyError as exc:
+        down = database_unavailable(exc)
+        if down is None:
+            raise
+        log.warning("listing presets without the instructors': %s", down.cause)
+        return PresetsPublic(data=data, count=len(data), unavailable=down.message())
+    data += [PresetSummary(**_summary_fields(p)) for p in stored if p.slug not in state.lessons.lessons]
     return PresetsPublic(data=data, count=len(data))
 
 

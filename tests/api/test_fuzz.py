@@ -31,7 +31,8 @@ APP = create_app(Settings(data_dir=_DATA / "data", instructor_token=AUTH["Author
                           **UNLIMITED_CLIENTS,
                           render_prestart=False, render_workers=1, render_timeout_s=20,
                           max_viewport_pixels=64 * 64, max_scene_triangles=2_000, max_upload_triangles=2_000,
-                          max_upload_bytes=64 * 1024, max_body_bytes=256 * 1024, frontend_dir=_DATA / "none"))
+                          max_upload_bytes=64 * 1024, max_body_bytes=256 * 1024, max_scene_bytes=256 * 1024,
+                          max_preset_bytes=256 * 1024, frontend_dir=_DATA / "none"))
 atexit.register(shutil.rmtree, _DATA, ignore_errors=True)
 schema = schemathesis.openapi.from_asgi("/openapi.json", APP)
 

@@ -118,7 +118,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             pool.close()
             engine.dispose()
 
+    # redirect_slashes off: a path that matches no route is a 404, never a redirect to a path built from
+    # the request's own (an encoded "../" would come back decoded in the Location)
     app = FastAPI(title="Lighting Lab", version=__version__, description=DESCRIPTION, lifespan=lifespan,
+                  redirect_slashes=False,
                   responses={500: {"model": ErrorResponse, "description": "A bug (logged with an incident id)"}})
     app.state.lightlab = state
     install_handlers(app)

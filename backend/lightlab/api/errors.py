@@ -22,6 +22,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
 from pydantic import BaseModel, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.requests import ClientDisconnect
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from ..jsontext import decoder_refusal
@@ -164,6 +165,11 @@ def _validation_message(err: dict[str, Any]) -> str:
     return msg[0].lower() + msg[1:] if msg else msg
 
 
+def _is_json(content_type: str) -> bool:
+    media = content_type.split(";", 1)[0].strip().lower()
+    return media == "application/json" or (media.startswith("application/") and media.endswith("+json"))
+
+
 async def request_validation_handler(request: Request, exc: Exception) -> JSONResponse:
     assert isinstance(exc, RequestValidationError)
     errors = list(exc.errors())
@@ -173,6 +179,11 @@ async def request_validation_handler(request: Request, exc: Exception) -> JSONRe
     if first.get("type") == "json_invalid":
         reason = (first.get("ctx") or {}).get("error", "JSON decode error")
         return error_response(400, f"the body is not valid JSON: {reason}")
+    if tuple(first.get("loc", ())) == ("body",) and first.get("type") in ("model_attributes_type", "dict_type") \
+            and not _is_json(request.headers.get("content-type", "")):
+        given = request.headers.get("content-type")
+        return error_response(400, "the body must be a JSON object sent with Content-Type: application/json "
+                                   f"(got {f'Content-Type: {given}' if given else 'no Content-Type'})")
     path = _loc_path(first.get("loc", ()))
     message = _validation_message(first)
     return error_response(422, f"{path}: {message}" if path else message, path)
@@ -197,10 +208,15 @@ async def http_exception_handler(request: Request, exc: Exception) -> JSONRespon
                405: f"{request.method} is not allowed on {request.url.path}"}.get(exc.status_code)
     if message is None:
         message = str(exc.detail) if exc.detail else "request failed"
-    if exc.status_code == 400 and exc.__cause__ is not None:  # FastAPI could not decode the JSON body
-        refusal = decoder_refusal(exc.__cause__)
-        message = f"the body is {refusal}" if refusal is not None else \
-            f"the body cannot be read as JSON ({type(exc.__cause__).__name__})"
+    cause = exc.__cause__
+    if exc.status_code == 400 and cause is not None:  # FastAPI could not decode the JSON body
+        refusal = decoder_refusal(cause)
+        if refusal is not None:
+            message = f"the body is {refusal}"
+        elif isinstance(cause, UnicodeDecodeError):
+            message = f"the body is not valid JSON: it is not UTF-8 text (byte {cause.start})"
+        else:
+            message = f"the body is not valid JSON ({type(cause).__name__})"
     if exc.status_code == 405:
         # Starlette names the methods of the first route with this path only; list them all
         methods = allowed_methods(request.app, request.url.path)
@@ -311,6 +327,8 @@ class CatchAllMiddleware:
 
         try:
             await self.app(scope, receive, tracking_send)
+        except ClientDisconnect:  # the client went away while its body was read: nobody to answer
+            log.info("%s %s: the client went away before its body was read", scope.get("method"), scope.get("path"))
         except Exception:
             incident = uuid.uuid4().hex[:12]
             log.exception("incident %s: unexpected error in %s %s", incident, scope.get("method"), scope.get("path"))

@@ -39,7 +39,10 @@ class FrontendFiles(StaticFiles):
         """The folder may not exist yet: that is answered per request."""
 
     async def get_response(self, path: str, scope: Scope) -> Response:
-        if path.split(os.sep, 1)[0] == "api":
+        # The request's own path, not `path` (normalized: "/api/meshes/../../x" would be "x"); a path with a
+        # ".." segment is never a file of the app, nor a route of it, and is not redirected anywhere.
+        raw = str(scope["path"])
+        if raw == "/api" or raw.startswith("/api/") or path.split(os.sep, 1)[0] == "api" or ".." in raw.split("/"):
             raise HTTPException(status_code=404)
         if scope["method"] not in ("GET", "HEAD"):
             raise HTTPException(status_code=405, headers={"Allow": "GET, HEAD"})

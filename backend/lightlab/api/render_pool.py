@@ -31,6 +31,7 @@ import math
 import multiprocessing
 import multiprocessing.connection
 import os
+import re
 import signal
 import threading
 import time
@@ -358,6 +359,7 @@ class _JobRunner:
 
     def read_code(self, job: ReadCodeJob) -> str:
         from ..code import CodeError, read_program
+        from ..jsontext import decoder_refusal
         from ..scene import SceneError, parse_scene
         from .cache import canonical_json
 
@@ -365,6 +367,13 @@ class _JobRunner:
             data = read_program(job.text)
         except CodeError as exc:
             raise JobFailedError("code", exc.detail, f"line {exc.line}" if exc.line else "") from None
+        except (ValueError, RecursionError) as exc:  # Python's own limits on numbers and nesting
+            if decoder_refusal(exc) is None:
+                raise
+            found = re.search(r"\d{4301,}", job.text)
+            line = job.text.count("\n", 0, found.start()) + 1 if found else 0
+            raise JobFailedError("code", "a number has more digits than the reader takes (4300)" if found else
+                                 "the program's expressions nest too deeply", f"line {line}" if line else "") from None
         try:
             return canonical_json(parse_scene(data))
         except SceneError as exc:

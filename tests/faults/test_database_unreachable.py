@@ -87,13 +87,15 @@ def test_writes_get_503_while_the_database_is_unreachable_and_work_when_it_is_ba
             error = error_of(read, 503)
             assert error["message"].startswith(UNREACHABLE), error
 
-        # The list of presets holds the lessons and the instructors' presets. The contract promises only the
-        # lessons one by one and the course; a list of the lessons alone (200) is better than a 503, which
-        # is what it is while the route asks the database unguarded: either, never a 500.
-        if listed_during.status_code == 200:
-            assert LESSON in {p["slug"] for p in listed_during.json()["data"]}
+        # The list of presets still lists the lessons; while the database cannot be read it says why the
+        # instructors' presets are missing (SQLite's readers are not blocked by the writer's lock).
+        assert listed_during.status_code == 200, listed_during.text
+        during = listed_during.json()
+        assert LESSON in {p["slug"] for p in during["data"]}
+        if database.backend == "sqlite":
+            assert during["unavailable"] is None and "before-outage" in {p["slug"] for p in during["data"]}
         else:
-            assert error_of(listed_during, 503)["message"].startswith(UNREACHABLE)
+            assert during["unavailable"].startswith(UNREACHABLE), during["unavailable"]
 
         # back: the same process writes again, at once
         assert server.pid == pid and server.process is not None and server.process.poll() is None

@@ -87,6 +87,11 @@ def test_each_route_has_its_body_limit(make_settings: SettingsFactory) -> None:
         assert created.status_code == 201, created.text  # under the preset limit, over the scene's
         assert_error(client.post("/api/presets", content=preset + b" " * (16 * 1024),
                                  headers={"content-type": "application/json", **AUTH}), 413)
+        # without the token the body is not decoded past the default limit (FastAPI decodes before it checks)
+        for headers in ({}, {"Authorization": "Bearer not-the-instructor-token"}):
+            error = assert_error(client.post("/api/presets", content=preset,
+                                             headers={"content-type": "application/json", **headers}), 413)
+            assert "limit of 4096 bytes" in error["message"]
         assert_error(client.post("/api/instructor/check", content=b"x" * 5000, headers=AUTH), 413)
 
 

@@ -8,14 +8,16 @@ settings in `config.py`, and every error answers the one JSON shape of `errors.p
 
 from __future__ import annotations
 
+import hmac
 import logging
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 from typing import Any
 
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.openapi.utils import get_openapi
+from starlette.types import Scope
 
 from .. import __version__
 from ..db import crud
@@ -56,15 +58,25 @@ the JSON path of the first one). Writes to presets and exercises, an exercise's 
 FORM_OVERHEAD = 64 * 1024  # multipart boundaries, part headers and small fields around a form's large parts
 
 
-def body_limits(settings: Settings) -> dict[str, int]:
-    """The body limit of each route that takes more than `max_body_bytes` (path patterns, matched in full)."""
+def body_limits(settings: Settings, token: str) -> dict[str, int | Callable[[Scope], int]]:
+    """The body limit of each route that takes more than `max_body_bytes` (path patterns, matched in full).
+
+    A preset or exercise write is decoded (by FastAPI) before its route checks the token, so its large
+    limit is for requests that carry the right token: anyone else's body is held to `max_body_bytes`.
+    """
     scene, image = settings.max_scene_bytes, settings.max_image_bytes
+    expected = f"Bearer {token}".encode()
+
+    def writes(scope: Scope) -> int:
+        given = next((value for name, value in scope.get("headers", []) if name == b"authorization"), b"")
+        return settings.max_preset_bytes if hmac.compare_digest(given, expected) else settings.max_body_bytes
+
     return {
         r"/api/render": scene,
         r"/api/code(/read)?": scene,
         r"/api/compare": scene + image + FORM_OVERHEAD,
         r"/api/exercises/[^/]+/check": scene + image + FORM_OVERHEAD,
-        r"/api/(presets|exercises)(/.*)?": settings.max_preset_bytes,
+        r"/api/(presets|exercises)(/.*)?": writes,
         r"/api/meshes": settings.max_upload_bytes + FORM_OVERHEAD,
     }
 
@@ -131,7 +143,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_frontend(app, settings.frontend_dir)
 
     # Outermost last: CORS and security headers reach every answer, the 500s and 413s included.
-    app.add_middleware(BodyLimitMiddleware, default=settings.max_body_bytes, limits=body_limits(settings))
+    app.add_middleware(BodyLimitMiddleware, default=settings.max_body_bytes, limits=body_limits(settings, token))
     app.add_middleware(CatchAllMiddleware)
     app.add_middleware(SecurityHeadersMiddleware, frame_ancestors=settings.frame_ancestors)
     if settings.cors_origins:

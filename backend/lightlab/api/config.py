@@ -53,7 +53,8 @@ class Settings(BaseSettings):
                                 "own below")
     max_scene_bytes: int = Field(default=1 * MiB, ge=1024, description="a scene: the body of /api/render and "
                                  "/api/code, the scene field of /api/compare and of an exercise check")
-    max_preset_bytes: int = Field(default=2 * MiB, ge=1024, description="the body of a preset or exercise write")
+    max_preset_bytes: int = Field(default=2 * MiB, ge=1024, description="the body of a preset or exercise write "
+                                  "that carries the instructor token (without it: max_body_bytes)")
     max_image_bytes: int = Field(default=8 * MiB, ge=1024, description="a PNG sent to /api/compare or to an "
                                  "exercise check")
     max_upload_bytes: int = Field(default=16 * MiB, ge=1024, description="a mesh file uploaded to /api/meshes")

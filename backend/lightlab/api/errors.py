@@ -13,7 +13,7 @@ import json
 import logging
 import re
 import uuid
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from datetime import datetime
 from typing import Any, Protocol
 
@@ -264,22 +264,27 @@ class BodyLimitMiddleware:
     """413 for a request body over its limit: at once from Content-Length, or while it streams in.
 
     `limits` maps a path pattern (a regular expression matched in full against the path) to its
-    limit, the first that matches winning; every other path gets `default`.
+    limit, or to a function of the request's scope that answers it, the first that matches winning;
+    every other path gets `default`.
     """
 
-    def __init__(self, app: ASGIApp, default: int, limits: dict[str, int] | None = None) -> None:
+    def __init__(self, app: ASGIApp, default: int,
+                 limits: dict[str, int | Callable[[Scope], int]] | None = None) -> None:
         self.app = app
         self.default = default
         self.limits = [(re.compile(pattern), limit) for pattern, limit in (limits or {}).items()]
 
-    def limit_for(self, path: str) -> int:
-        return next((limit for pattern, limit in self.limits if pattern.fullmatch(path)), self.default)
+    def limit_for(self, path: str, scope: Scope | None = None) -> int:
+        for pattern, limit in self.limits:
+            if pattern.fullmatch(path):
+                return limit(scope or {}) if callable(limit) else limit
+        return self.default
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
-        limit = self.limit_for(scope["path"])
+        limit = self.limit_for(scope["path"], scope)
         declared = None
         for name, value in scope.get("headers", []):
             if name == b"content-length":

@@ -19,8 +19,8 @@ def test_migrations_create_exactly_the_models(engine_url: str) -> None:
     engine = make_engine(engine_url)
     try:
         assert current_revision(engine) is None
-        assert upgrade(engine) == "0003_exercise_rollbacks"
-        assert upgrade(engine) == "0003_exercise_rollbacks"  # a second start changes nothing
+        assert upgrade(engine) == "0004_meshes"
+        assert upgrade(engine) == "0004_meshes"  # a second start changes nothing
         with engine.connect() as connection:
             diff = compare_metadata(MigrationContext.configure(connection, opts={"compare_type": True}),
                                     Base.metadata)

@@ -39,7 +39,7 @@ START = small_scene(title="warm it up")
 TARGET = small_scene(title="warm it up", lights=[{"position": [1, 2, 3, 0], "diffuse": [1, 0.45, 0.1, 1]}])
 UNLOCKED = ["lights.0.diffuse", "objects.0.material.shininess"]
 WRONG = {"Authorization": "Bearer not-the-token-at-all"}
-HEAD = "0003_exercise_rollbacks"  # the newest migration
+HEAD = "0004_meshes"  # the newest migration
 PUBLIC_FIELDS = {"slug", "title", "description", "version", "start_scene", "unlocked", "hints", "tolerance",
                  "target_image"}
 

@@ -255,6 +255,8 @@ class GoneRequest:
 
 
 def test_a_job_whose_client_left_is_cancelled_unless_another_waits(tmp_path: Path) -> None:
+    from sqlalchemy.orm import sessionmaker
+
     from lightlab.api.cache import RenderCache
     from lightlab.api.meshstore import MeshStore
     from lightlab.api.scenes import ScenePolicy
@@ -271,7 +273,7 @@ def test_a_job_whose_client_left_is_cancelled_unless_another_waits(tmp_path: Pat
     settings = Settings(data_dir=tmp_path, instructor_token="t" * 16)
     jobs = Jobs(pool=Pool(), cache=RenderCache(max_bytes=1 << 20, max_entries=8),  # type: ignore[arg-type]
                 limiter=ClientLimiter(per_minute=60, burst=5, concurrent=5), failures=FailureMemory(60),
-                meshes=MeshStore(tmp_path), policy=ScenePolicy.of(settings), api_parse_bytes=1024)
+                meshes=MeshStore(tmp_path, sessionmaker()), policy=ScenePolicy.of(settings), api_parse_bytes=1024)
 
     async def main() -> None:
         with pytest.raises(ClientGoneError):
@@ -331,3 +333,31 @@ def test_the_docs_list_every_limit_with_its_default() -> None:
     for name, value in defaults.items():
         shown = "(render_timeout_s)" if value is None else f"{value:g}" if isinstance(value, float) else str(value)
         assert rows[name].split(" (")[0] == shown.split(" (")[0] or rows[name] == shown, (name, rows[name], value)
+
+
+def test_behind_a_trusted_load_balancer_the_client_is_the_address_it_forwarded_for() -> None:
+    from lightlab.api.limits import ClientAddresses
+
+    none = ClientAddresses([])
+    assert none.of("10.0.0.9", ["1.2.3.4"]) == "10.0.0.9"  # no proxy trusted: the header is nobody's word
+    lb = ClientAddresses(["127.0.0.1", "10.0.0.0/8"])
+    assert lb.of("127.0.0.1", ["203.0.113.7"]) == "203.0.113.7"
+    assert lb.of("10.1.2.3", ["1.1.1.1, 203.0.113.7, 10.0.0.5"]) == "203.0.113.7"  # the client wrote 1.1.1.1
+    assert lb.of("10.1.2.3", ["198.51.100.1", "203.0.113.7"]) == "203.0.113.7"  # two headers: one list
+    assert lb.of("198.51.100.2", ["203.0.113.7"]) == "198.51.100.2"  # not from a trusted proxy
+    assert lb.of("127.0.0.1", []) == "127.0.0.1" and lb.of(None, []) == "unknown"
+
+
+def test_the_per_client_limits_follow_the_forwarded_address(make_settings: SettingsFactory) -> None:
+    settings = make_settings(trusted_proxies=["127.0.0.1"], auth_failures_allowed=2)
+    wrong = {"Authorization": "Bearer not-the-token-at-all"}
+    with TestClient(create_app(settings), client=("127.0.0.1", 40000)) as client:
+        for _ in range(2):
+            assert_error(client.get("/api/instructor/check", headers={**wrong, "X-Forwarded-For": "203.0.113.7"}),
+                         403)
+        assert_error(client.get("/api/instructor/check", headers={**wrong, "X-Forwarded-For": "203.0.113.7"}), 429)
+        # another student behind the same balancer is not slowed by the first one's guesses
+        assert client.get("/api/instructor/check", headers={**AUTH, "X-Forwarded-For": "203.0.113.8"}).status_code \
+            == 200
+    with pytest.raises(ValueError, match="not an address or a network"):
+        make_settings(trusted_proxies=["lb.example"])

@@ -325,4 +325,4 @@ def test_presets_survive_a_restart(make_client: Client, database_url: str | None
     assert edited.json()["version"] == 3
     health = second.get("/api/health").json()
     assert health["database"] == ("sqlite" if database_url is None else "postgresql")
-    assert health["database_revision"] == "0003_exercise_rollbacks"
+    assert health["database_revision"] == "0004_meshes"

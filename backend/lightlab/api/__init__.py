@@ -34,7 +34,7 @@ from .errors import DESCRIPTIONS, BodyLimitMiddleware, CatchAllMiddleware, Error
 from .frontend import install_frontend
 from .headers import SecurityHeadersMiddleware
 from .jobs import FailureMemory, Jobs
-from .limits import ClientLimiter
+from .limits import ClientAddresses, ClientLimiter
 from .meshstore import MeshStore
 from .render_pool import RenderPool
 from .routes import code, compare, course, exercises, health, instructor, meshes, presets, render, thumbnails
@@ -94,7 +94,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     engine = make_engine(settings.sqlalchemy_url)
     revision = upgrade(engine)
     log.info("database %s at revision %s", engine.url.render_as_string(hide_password=True), revision)
-    mesh_store = MeshStore(settings.upload_dir, json_cache_bytes=settings.mesh_cache_bytes)
+    sessions = session_factory(engine)
+    mesh_store = MeshStore(settings.upload_dir, sessions, json_cache_bytes=settings.mesh_cache_bytes,
+                           quota_bytes=settings.upload_quota_bytes)
     lessons = load_lessons(settings.lessons_dir, assets=AssetLibrary(upload_dir=settings.upload_dir))
     pool = RenderPool(workers=settings.render_workers, queue=settings.render_queue,
                       timeout_s=settings.render_timeout_s, upload_dir=settings.upload_dir,
@@ -106,13 +108,18 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 limiter=ClientLimiter(per_minute=settings.client_jobs_per_minute, burst=settings.client_burst,
                                       concurrent=settings.client_concurrent_jobs))
     state = AppState(settings=settings, instructor_token=token, token_file=token_file, engine=engine,
-                     sessions=session_factory(engine), database_revision=revision, lessons=lessons, pool=pool,
+                     sessions=sessions, database_revision=revision, lessons=lessons, pool=pool,
                      cache=cache, meshes=mesh_store, jobs=jobs,
                      auth_failures=AuthFailures(allowed=settings.auth_failures_allowed),
-                     unavailable_renderers=unavailable_renderers())
+                     unavailable_renderers=unavailable_renderers(),
+                     clients=ClientAddresses(settings.trusted_proxies))
     for name, reason in state.unavailable_renderers.items():
         log.warning("the %s renderer cannot run here: %s", name, reason)
 
+    adopted = mesh_store.adopt_local()
+    if adopted:
+        log.info("%d uploaded meshes of %s saved in the database, which every replica shares", adopted,
+                 settings.upload_dir)
     with state.sessions() as session:
         shadowed = [p.slug for p in crud.list_presets(session) if p.slug in lessons.lessons]
     if shadowed:

@@ -68,6 +68,11 @@ class RenderCache:
                 self.hits += 1
             return value
 
+    def has(self, key: str) -> bool:
+        """Whether `key` is cached (counted neither as a hit nor as a miss)."""
+        with self._lock:
+            return key in self._items
+
     def put(self, key: str, value: bytes) -> None:
         with self._lock:
             self._put_locked(key, value)

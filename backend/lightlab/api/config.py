@@ -7,6 +7,7 @@ the database also reads plain `DATABASE_URL`, as hosting platforms and docker-co
 
 from __future__ import annotations
 
+import ipaddress
 from pathlib import Path
 from typing import Annotated
 
@@ -45,6 +46,10 @@ class Settings(BaseSettings):
     cors_origins: Annotated[list[str], NoDecode] = Field(
         default_factory=list, description="origins allowed by CORS (comma-separated in the environment); none: off"
     )
+    trusted_proxies: Annotated[list[str], NoDecode] = Field(
+        default_factory=list, description="addresses or networks (CIDR) of the load balancers in front of the lab "
+        "(comma-separated in the environment): a request from one of them is counted against the rightmost "
+        "address of its X-Forwarded-For that is not one of them; none: the peer address is the client")
     frame_ancestors: str = Field(default="*", description="who may show the lab in a frame (the CSP "
                                  "frame-ancestors of its pages; `*` lets any site embed an exercise, 'self' none)")
 
@@ -113,11 +118,21 @@ class Settings(BaseSettings):
     auth_failures_allowed: int = Field(default=5, ge=1, description="wrong instructor tokens one client may send "
                                        "per minute; past it 429 + Retry-After, the wait doubling")
 
-    @field_validator("cors_origins", mode="before")
+    @field_validator("cors_origins", "trusted_proxies", mode="before")
     @classmethod
-    def _split_origins(cls, value: object) -> object:
+    def _split_list(cls, value: object) -> object:
         if isinstance(value, str):
-            return [origin.strip() for origin in value.split(",") if origin.strip()]
+            return [item.strip() for item in value.split(",") if item.strip()]
+        return value
+
+    @field_validator("trusted_proxies")
+    @classmethod
+    def _check_networks(cls, value: list[str]) -> list[str]:
+        for item in value:
+            try:
+                ipaddress.ip_network(item, strict=False)
+            except ValueError:
+                raise ValueError(f"{item!r} is not an address or a network (for example 10.0.0.0/8)") from None
         return value
 
     @property

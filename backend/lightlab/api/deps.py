@@ -18,6 +18,7 @@ from .cache import RenderCache
 from .config import Settings
 from .errors import ApiError
 from .jobs import Jobs, client_of
+from .limits import ClientAddresses
 from .meshstore import MeshStore
 from .render_pool import RenderPool
 from .tokens import AuthFailures, retry_after
@@ -39,6 +40,7 @@ class AppState:
     jobs: Jobs
     auth_failures: AuthFailures
     unavailable_renderers: dict[str, str]  # name -> why it cannot run here (Mesa missing)
+    clients: ClientAddresses  # who a request's client is, behind the trusted load balancers
     token_file: Path | None = None  # where the generated token is kept; None when one was given
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 import asyncio
 import concurrent.futures
 import logging
+import re
 import threading
 import time
 from collections import OrderedDict
@@ -30,15 +31,20 @@ from starlette.requests import Request
 
 from .cache import RenderCache
 from .errors import ApiError, ClientGoneError
-from .limits import ClientLimiter, ClientLimitError
+from .limits import ClientAddresses, ClientLimiter, ClientLimitError
 from .meshstore import MeshStore
 from .render_pool import (
+    CodeJob,
+    CompareJob,
+    FeedbackJob,
     Job,
     JobCancelledError,
     JobFailedError,
     JobTimeoutError,
+    MeshJsonJob,
     PoolSaturatedError,
     PrepareJob,
+    RenderJob,
     RenderPool,
     WorkerCrashedError,
 )
@@ -153,9 +159,37 @@ def _nothing() -> None:
     pass
 
 
+_UPLOAD_ID = re.compile(rb"[0-9a-f]{64}")
+
+
+def uploads_named(job: Job) -> list[str]:
+    """The upload ids a job's scenes (or its mesh) may name: every 64-hex string of their JSON text (one in a
+    title too: looking it up finds nothing, which is harmless)."""
+    texts: list[str | bytes] = []
+    if isinstance(job, RenderJob | CompareJob | CodeJob):
+        texts.append(job.scene_json)
+    elif isinstance(job, FeedbackJob):
+        texts += [job.target_json, job.student_json]
+    elif isinstance(job, PrepareJob):
+        texts.append(job.data)
+    elif isinstance(job, MeshJsonJob):
+        texts.append(job.name)
+    found: list[str] = []
+    for text in texts:
+        raw = text.encode() if isinstance(text, str) else text
+        found += [match.decode() for match in _UPLOAD_ID.findall(raw)]
+    return list(dict.fromkeys(found))
+
+
 def client_of(request: Request) -> str:
-    """The client a request counts against: its peer address."""
-    return request.client.host if request.client else "unknown"
+    """The client a request counts against (`limits.ClientAddresses`): its peer address, or the address a
+    trusted load balancer says it forwarded for."""
+    peer = request.client.host if request.client else None
+    state = getattr(getattr(request, "app", None), "state", None)
+    addresses = getattr(getattr(state, "lightlab", None), "clients", None)
+    if not isinstance(addresses, ClientAddresses):
+        return peer or "unknown"
+    return addresses.of(peer, request.headers.getlist("x-forwarded-for"))
 
 
 class Jobs:
@@ -191,6 +225,7 @@ class Jobs:
             recalled = self.failures.recall(remember)
             if recalled is not None:
                 raise recalled
+        await self._uploads_here(job)
         try:
             with pool_errors(scene_prefix=scene_prefix, asset_status=asset_status):
                 future = self.start(request, job)
@@ -207,6 +242,8 @@ class Jobs:
         recalled = self.failures.recall(key)
         if recalled is not None:
             raise recalled
+        if not self.cache.has(key):
+            await self._uploads_here(job)
         try:
             with pool_errors(scene_prefix=scene_prefix):
                 value, future, joined = self.cache.lookup_or_start(key, lambda: self.start(request, job,
@@ -228,6 +265,12 @@ class Jobs:
             if error.failure in REMEMBERED_KINDS:
                 self.failures.remember(key, error)
             raise
+
+    async def _uploads_here(self, job: Job) -> None:
+        """The uploads the job names, in this replica's folder (copied from the shared store if need be)."""
+        idents = uploads_named(job)
+        if idents:
+            await run_in_threadpool(self.meshes.ensure_local, idents)
 
     def _leave(self, key: str, future: concurrent.futures.Future[Any]) -> None:
         if self.cache.leave(key):  # the last one waiting for it

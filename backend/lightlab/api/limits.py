@@ -1,4 +1,5 @@
-"""Per-client limits on the render pool: a rate (token bucket) and a number of jobs at once.
+"""Per-client limits on the render pool: a rate (token bucket) and a number of jobs at once; and who the
+client of a request is, behind the load balancers the lab trusts.
 
 The pool's own admission (workers + queue, then 503) protects the machine; these protect the other
 clients from one that sends job after job. A client is its peer address. Only work handed to the
@@ -9,6 +10,7 @@ bounded: at most `max_clients` clients are remembered, the least recently seen f
 
 from __future__ import annotations
 
+import ipaddress
 import math
 import threading
 import time
@@ -94,3 +96,30 @@ class ClientLimiter:
         with self._lock:
             return {"clients": len(self._clients), "running": sum(c.running for c in self._clients.values()),
                     "refused": self.refused}
+
+
+class ClientAddresses:
+    """The client a request counts against: its peer address, or, when the peer is a trusted proxy (a load
+    balancer), the rightmost address of X-Forwarded-For that is not a trusted proxy. The entries left of
+    it are the client's own to write, so they are never believed: a client cannot choose its address."""
+
+    def __init__(self, trusted: list[str]) -> None:
+        self.networks = [ipaddress.ip_network(item, strict=False) for item in trusted]
+
+    def trusted(self, host: str) -> bool:
+        try:
+            address = ipaddress.ip_address(host)
+        except ValueError:
+            return False
+        return any(address in network for network in self.networks)
+
+    def of(self, peer: str | None, forwarded_for: list[str]) -> str:
+        if peer is None:
+            return "unknown"
+        if not self.networks or not self.trusted(peer):
+            return peer
+        hops = [hop.strip() for header in forwarded_for for hop in header.split(",") if hop.strip()]
+        for hop in reversed(hops):
+            if not self.trusted(hop):
+                return hop[:64]  # what a trusted proxy wrote: an address (cut short all the same)
+        return peer

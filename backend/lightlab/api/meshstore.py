@@ -1,14 +1,21 @@
-"""Meshes as the server hands them out: triangle counts for the scene limits, and the arrays as JSON.
+"""Meshes as the server hands them out: uploads kept in the database, triangle counts for the scene
+limits, and the arrays as JSON.
 
-The counts are small and kept for many meshes; an upload's count is read from the headers of its
-stored arrays, without loading them. The JSON of a mesh is built in a render worker
-(`MeshJsonJob`, gzip-compressed there) and kept here in an LRU bounded in bytes. Names are checked
-with a full match before any file is touched.
+An upload is parsed and stored by a render worker in this replica's upload folder, then saved in the
+database (`meshes`), which every replica shares: the folder is only this replica's cache of it.
+Before a job that names an upload runs, `ensure_local` copies it from the database into the folder
+if it is not there (the workers read it from the folder). The upload quota is the database's: past
+it the oldest upload no preset, exercise or lesson names is removed first.
+
+The counts are small and kept for many meshes; an upload's count comes from its row (no blob read).
+The JSON of a mesh is built in a render worker (`MeshJsonJob`, gzip-compressed there) and kept here in
+an LRU bounded in bytes. Names are checked with a full match before any file is touched.
 """
 
 from __future__ import annotations
 
 import json
+import logging
 import re
 import threading
 import zipfile
@@ -18,12 +25,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from sqlalchemy import select
-from sqlalchemy.orm import Session
+from sqlalchemy import delete, func, select
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session, sessionmaker
 
-from ..db.models import Exercise, ExerciseVersion, Preset, PresetVersion
+from ..db.models import Exercise, ExerciseVersion, Preset, PresetVersion, StoredMesh
 from ..meshes import AssetError, AssetLibrary, Mesh
-from ..meshes.assets import SHIPPED_DIR
+from ..meshes.assets import SHIPPED_DIR, UploadQuotaError
+from ..meshes.files import count_text
+
+log = logging.getLogger("lightlab.api")
 
 NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,199}")  # always used with fullmatch
 UPLOAD_ID = re.compile(r"[0-9a-f]{64}")
@@ -60,6 +71,11 @@ class ByteLRU:
             while self._bytes > self.max_bytes:
                 _, evicted = self._items.popitem(last=False)
                 self._bytes -= len(evicted)
+
+    def drop(self, key: str) -> None:
+        with self._lock:
+            old = self._items.pop(key, None)
+            self._bytes -= len(old) if old is not None else 0
 
     def stats(self) -> dict[str, int]:
         with self._lock:
@@ -123,38 +139,53 @@ def referenced_uploads(session: Session, scenes: Iterable[Any] = ()) -> frozense
 
 
 class MeshStore:
-    def __init__(self, upload_dir: Path, shipped_dir: Path = SHIPPED_DIR, json_cache_bytes: int = 64 << 20) -> None:
+    def __init__(self, upload_dir: Path, sessions: sessionmaker[Session], shipped_dir: Path = SHIPPED_DIR,
+                 json_cache_bytes: int = 64 << 20, quota_bytes: int | None = None) -> None:
         self.upload_dir = upload_dir
+        self.sessions = sessions
         self.shipped_dir = shipped_dir
+        self.quota_bytes = quota_bytes
         self._counts: OrderedDict[str, tuple[int, int]] = OrderedDict()
         self._counts_lock = threading.Lock()
         self.json_cache = ByteLRU(json_cache_bytes)
 
     def library(self) -> AssetLibrary:
-        """A fresh library: shipped assets by name, uploads by id."""
+        """A fresh library: shipped assets by name, uploads by id (from this replica's folder)."""
         return AssetLibrary(shipped_dir=self.shipped_dir, upload_dir=self.upload_dir)
 
     def shipped_names(self) -> list[str]:
         return self.library().shipped_names()
 
+    # ------------------------------------------------------------------ counts
+
     def counts(self, name: str) -> tuple[int, int]:
-        """(vertex_count, triangle_count) of a mesh; raises AssetError for an unknown or damaged one."""
+        """(vertex_count, triangle_count) of a mesh; raises AssetError for an unknown or damaged one.
+
+        An upload's counts are asked of the database every time (one row by its key): another replica's
+        quota may have removed it, and then no replica draws it any more, whatever its cache holds."""
+        if not is_mesh_name(name):
+            raise AssetError(f"unknown asset {name!r}: a name is letters, digits, '_', '.' and '-' "
+                             "(shipped: " + ", ".join(self.shipped_names()) + "; or the id of an uploaded mesh)")
+        if UPLOAD_ID.fullmatch(name):
+            counts = self._upload_counts(name)
+            if counts is not None:
+                return counts
+            self.forget(name)
+            (self.upload_dir / f"{name}.npz").unlink(missing_ok=True)  # removed from the shared store
         with self._counts_lock:
             cached = self._counts.get(name)
             if cached is not None:
                 self._counts.move_to_end(name)
                 return cached
-        if not is_mesh_name(name):
-            raise AssetError(f"unknown asset {name!r}: a name is letters, digits, '_', '.' and '-' "
-                             "(shipped: " + ", ".join(self.shipped_names()) + "; or the id of an uploaded mesh)")
-        stored = self.upload_dir / f"{name}.npz"
-        if UPLOAD_ID.fullmatch(name) and stored.is_file():
-            counts = _stored_counts(stored)
-        else:  # a shipped asset: the lab's own files, read once
-            mesh = self.library().resolve(name)
-            counts = (mesh.vertex_count, mesh.triangle_count)
-        self.remember(name, *counts)
-        return counts
+        mesh = self.library().resolve(name)  # a shipped asset (the lab's own files, read once), or unknown
+        self.remember(name, mesh.vertex_count, mesh.triangle_count)
+        return mesh.vertex_count, mesh.triangle_count
+
+    def _upload_counts(self, ident: str) -> tuple[int, int] | None:
+        with self.sessions() as session:
+            row = session.execute(select(StoredMesh.vertex_count, StoredMesh.triangle_count)
+                                  .where(StoredMesh.id == ident)).first()
+        return None if row is None else (int(row[0]), int(row[1]))
 
     def triangles(self, name: str) -> int:
         return self.counts(name)[1]
@@ -169,3 +200,87 @@ class MeshStore:
     def forget(self, name: str) -> None:
         with self._counts_lock:
             self._counts.pop(name, None)
+        self.json_cache.drop(name)
+
+    # ------------------------------------------------------------------ the shared store
+
+    def save(self, ident: str, referenced: frozenset[str]) -> bool:
+        """Save the upload this replica's worker just stored (`<upload_dir>/<id>.npz`) in the database;
+        False when it was there already. Past the quota the oldest unreferenced uploads are removed
+        first; raises UploadQuotaError when that cannot make room."""
+        path = self.upload_dir / f"{ident}.npz"
+        blob = path.read_bytes()
+        vertex_count, triangle_count = _stored_counts(path)
+        with self.sessions() as session:
+            if session.get(StoredMesh, ident) is not None:
+                return False
+            self._make_room(session, ident, len(blob), referenced)
+            session.add(StoredMesh(id=ident, data=blob, size=len(blob), vertex_count=vertex_count,
+                                   triangle_count=triangle_count))
+            try:
+                session.commit()
+            except IntegrityError:  # another replica saved the same file meanwhile
+                session.rollback()
+                return False
+        self.remember(ident, vertex_count, triangle_count)
+        return True
+
+    def _make_room(self, session: Session, ident: str, size: int, referenced: frozenset[str]) -> None:
+        quota = self.quota_bytes
+        if quota is None:
+            return
+        if size > quota:
+            raise UploadQuotaError(f"the mesh takes {count_text(size)} bytes stored, more than the whole upload "
+                                   f"quota of {count_text(quota)} bytes")
+        used = int(session.execute(select(func.coalesce(func.sum(StoredMesh.size), 0))).scalar_one())
+        if used + size <= quota:
+            return
+        victims = []
+        for victim, victim_size in session.execute(select(StoredMesh.id, StoredMesh.size)
+                                                   .order_by(StoredMesh.created, StoredMesh.id)):
+            if used + size <= quota:
+                break
+            if victim in referenced or victim == ident:
+                continue
+            victims.append(victim)
+            used -= int(victim_size)
+        if used + size > quota:
+            raise UploadQuotaError(f"the upload quota of {count_text(quota)} bytes is full: {count_text(used)} "
+                                   f"bytes are meshes that presets, exercises or lessons use, and this mesh needs "
+                                   f"{count_text(size)} bytes; delete the scenes that use uploads no longer "
+                                   "needed")
+        session.execute(delete(StoredMesh).where(StoredMesh.id.in_(victims)))
+        for victim in victims:
+            self.forget(victim)
+            (self.upload_dir / f"{victim}.npz").unlink(missing_ok=True)
+
+    def ensure_local(self, idents: Iterable[str]) -> None:
+        """Each upload of `idents` in this replica's folder, copied from the database when it is not there
+        (an unknown id is left alone: the job that needs it says so)."""
+        wanted = [ident for ident in dict.fromkeys(idents) if UPLOAD_ID.fullmatch(ident)]
+        missing = [ident for ident in wanted if not (self.upload_dir / f"{ident}.npz").is_file()]
+        if not missing:
+            return
+        library = self.library()
+        with self.sessions() as session:
+            for ident in missing:
+                blob = session.execute(select(StoredMesh.data).where(StoredMesh.id == ident)).scalar_one_or_none()
+                if blob is not None:
+                    library.store_copy(ident, bytes(blob), quota_bytes=self.quota_bytes, keep=wanted)
+
+    def adopt_local(self, referenced: frozenset[str] = frozenset()) -> int:
+        """Save the uploads of this replica's folder that the database lacks (a data folder from before the
+        uploads moved into the database); answers how many. Damaged files are left out and said."""
+        if not self.upload_dir.is_dir():
+            return 0
+        with self.sessions() as session:
+            known = set(session.execute(select(StoredMesh.id)).scalars())
+        adopted = 0
+        for path in sorted(self.upload_dir.glob("*.npz")):
+            ident = path.stem
+            if UPLOAD_ID.fullmatch(ident) and ident not in known:
+                try:
+                    adopted += self.save(ident, referenced)
+                except (AssetError, OSError) as exc:
+                    log.warning("upload %s in %s is not adopted: %s", ident, self.upload_dir, exc)
+        return adopted

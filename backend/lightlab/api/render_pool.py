@@ -215,7 +215,9 @@ def _worker_main(conn: multiprocessing.connection.Connection, config: WorkerConf
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # the pool is the parallelism; no thread pool per worker
     runner = _JobRunner(config)
-    _limit_memory(config.memory_bytes)  # after the imports: they are the same for every job
+    # The limit counts all the worker holds, its libraries too (about 400 MB once numpy, trimesh and Mesa
+    # are loaded by the first jobs), so it is set once, before any job.
+    _limit_memory(config.memory_bytes)
     conn.send(("ready", os.getpid()))
     while True:
         try:

@@ -5,7 +5,8 @@ Every write (create, update, rollback, delete) appends one row to `preset_versio
 whole preset as it is after the write, in the same transaction that changes `presets`: the
 history is complete, and a rollback is itself a new version whose content is an old one's.
 A deleted preset keeps its row (with `deleted` set) and its history, so it can be restored.
-Exercises are kept the same way; their attempts are only ever appended.
+Exercises are kept the same way; their attempts are only ever appended. `meshes` holds the uploaded
+mesh files as stored (so that every replica of the service draws every upload).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from __future__ import annotations
 from datetime import UTC, datetime
 from typing import Any
 
-from sqlalchemy import JSON, Boolean, DateTime, ForeignKey, Index, Integer, String, Text, TypeDecorator
+from sqlalchemy import JSON, Boolean, DateTime, ForeignKey, Index, Integer, LargeBinary, String, Text, TypeDecorator
 from sqlalchemy.engine import Dialect
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 
@@ -147,3 +148,17 @@ class Attempt(Base):
     passed: Mapped[bool] = mapped_column(Boolean)
     message: Mapped[str] = mapped_column(Text)
     figures: Mapped[dict[str, Any]] = mapped_column(JSONType)  # the comparison's figures, heatmap left out
+
+
+class StoredMesh(Base):
+    """An uploaded mesh: its arrays as the render workers store them (a compressed `.npz`), by the sha256 of
+    the uploaded file. Written once, never changed; removed only by the upload quota (oldest unused first)."""
+
+    __tablename__ = "meshes"
+
+    id: Mapped[str] = mapped_column(String(64), primary_key=True)
+    data: Mapped[bytes] = mapped_column(LargeBinary)
+    size: Mapped[int] = mapped_column(Integer)  # len(data): the quota counts it
+    vertex_count: Mapped[int] = mapped_column(Integer)
+    triangle_count: Mapped[int] = mapped_column(Integer)
+    created: Mapped[datetime] = mapped_column(UTCDateTime, default=lambda: datetime.now(UTC), index=True)

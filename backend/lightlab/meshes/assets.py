@@ -277,6 +277,19 @@ class AssetLibrary:
                 raise UploadQuotaError(f"the disk of the upload folder is full ({exc.strerror})") from None
             raise
 
+    def store_copy(self, ident: str, blob: bytes, *, quota_bytes: int | None = None,
+                   keep: Collection[str] = frozenset()) -> None:
+        """Keep a stored upload's bytes (as `store_upload` wrote them, from the shared store) in this
+        library's folder, which is then a cache: past `quota_bytes` the oldest copies not in `keep` go."""
+        if self.upload_dir is None or not _ID.fullmatch(ident):
+            raise AssetError(f"cannot keep {ident!r} here: not an upload id, or no upload folder")
+        self.upload_dir.mkdir(parents=True, exist_ok=True)
+        self._sweep_temporaries()
+        with contextlib.suppress(UploadQuotaError):  # a cache may run over its size for what is in use
+            self._make_room(ident, len(blob), quota_bytes, {*keep, ident}, 0)
+        self._write(ident, blob)
+        self._cache.pop(ident, None)
+
     def store_upload(self, data: bytes, file_type: str, max_triangles: int | None = None, *,
                      quota_bytes: int | None = None, referenced: Collection[str] = frozenset(),
                      min_free_bytes: int = 0) -> tuple[str, Mesh]:

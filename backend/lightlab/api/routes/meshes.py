@@ -9,7 +9,8 @@ from typing import Annotated
 from fastapi import APIRouter, Path, Request, Response
 from starlette.concurrency import run_in_threadpool
 
-from ...meshes.assets import FORMATS
+from ...meshes import AssetError
+from ...meshes.assets import FORMATS, UploadQuotaError
 from ..deps import AppState, StateDep
 from ..errors import ApiError, responses
 from ..meshstore import is_mesh_name, referenced_uploads
@@ -53,9 +54,17 @@ async def upload_mesh(request: Request, state: StateDep, response: Response) -> 
         if not data:
             raise ApiError(400, "file: the file is empty", "file")
     referenced = await run_in_threadpool(_referenced, state)
-    ident, vertex_count, triangle_count, created = await state.jobs.run(
+    # This replica's folder is a cache of the database's uploads: its worker may make room in it freely.
+    ident, vertex_count, triangle_count, _ = await state.jobs.run(
         request, MeshJob(data, suffix, settings.max_upload_triangles, quota_bytes=settings.upload_quota_bytes,
-                         referenced=referenced, min_free_bytes=settings.min_free_disk_bytes), asset_status=400)
+                         min_free_bytes=settings.min_free_disk_bytes), asset_status=400)
+    try:
+        created = await run_in_threadpool(state.meshes.save, ident, referenced)
+    except UploadQuotaError as exc:
+        raise ApiError(507, str(exc)) from None
+    except FileNotFoundError:  # another upload made room in this replica's cache in between
+        raise ApiError(503, "the upload was stored but removed again before it was saved (many uploads at "
+                            "once): send it again", headers={"Retry-After": "1"}) from None
     state.meshes.remember(ident, vertex_count, triangle_count)
     response.status_code = 201 if created else 200
     response.headers["Location"] = f"/api/meshes/{ident}"
@@ -97,6 +106,10 @@ async def get_mesh(name: Annotated[str, Path(description="a shipped asset's name
     if not is_mesh_name(name):
         raise ApiError(404, f"no mesh {name!r} (shipped: {', '.join(state.meshes.shipped_names())}; "
                             "or the id of an uploaded mesh)")
+    try:  # an upload removed from the shared store (the quota) is gone from every replica, caches or not
+        await run_in_threadpool(state.meshes.counts, name)
+    except AssetError as exc:
+        raise ApiError(404, str(exc)) from None
     body = state.meshes.json_cache.get(name)
     if body is None:
         body = await state.jobs.run(request, MeshJsonJob(name), asset_status=404)

@@ -10,9 +10,10 @@ tests run it; never a downloaded browser), `--runs` times each way:
 - warm: the same tab reloaded (the HTTP cache revalidated, V8's code cache and the GPU process kept).
 Each run records, from the navigation's start: the Navigation Timing milestones (response end of the
 document, DOMContentLoaded, load), when the page's script had arrived (Resource Timing), and when
-`window.lightlab.ready` resolved, which is after the page has drawn its first frame of the scene (caught by a setter on `window.lightlab`
-installed before any of the page's scripts runs, so that the moment is the promise's own, not when this
-script asked). Then every file of frontend/dist with its raw and gzip (level 6) sizes, and the totals.
+`window.lightlab.ready` resolved, which is after the page has drawn its first frame of the scene
+(caught by a setter on `window.lightlab` installed before any of the page's scripts runs, so that the
+moment is the promise's own, not when this script asked). Then every file of frontend/dist with its
+raw and gzip (level 6) sizes, and the totals.
 Results go to stdout as Markdown tables for BENCHMARKS.md ("The browser's start-up").
 """
 

@@ -140,15 +140,19 @@ export function lessonSection(lessons: PresetRecord[], open: (slug: string) => v
   return section('lesson', 'Lessons', 'The lab has no lessons.', lessonGroups(lessons), open);
 }
 
-export function instructorSection(presets: PresetRecord[], open: (slug: string) => void): GallerySection {
-  return section('instructor', 'Instructor presets', 'No instructor has written a preset yet.',
-    [{ title: null, items: presets }], open);
+/** The instructors' presets; `unavailable` says why they cannot be listed (the service's database is down). */
+export function instructorSection(presets: PresetRecord[], open: (slug: string) => void,
+  unavailable: string | null = null): GallerySection {
+  const empty = unavailable === null ? 'No instructor has written a preset yet.'
+    : `The instructors’ presets cannot be listed now: ${unavailable}`;
+  return section('instructor', 'Instructor presets', empty, [{ title: null, items: presets }], open);
 }
 
 /** The search box, the tags to pick from, and the sections: the gallery's body. */
-export function gallery(records: PresetRecord[], open: (slug: string) => void): { el: HTMLElement; search: HTMLInputElement } {
+export function gallery(records: PresetRecord[], open: (slug: string) => void,
+  unavailable: string | null = null): { el: HTMLElement; search: HTMLInputElement } {
   const sections = [lessonSection(records.filter((p) => p.source === 'lesson'), open),
-    instructorSection(records.filter((p) => p.source === 'instructor'), open)];
+    instructorSection(records.filter((p) => p.source === 'instructor'), open, unavailable)];
   const search = h('input', { type: 'search', id: 'gallery-search', class: 'gallery-search', autocomplete: 'off',
     spellcheck: 'false', placeholder: 'a title’s word or a tag: spot, materials…', 'aria-describedby': 'gallery-count' });
   const count = h('p', { id: 'gallery-count', class: 'hint', 'aria-live': 'polite' });

@@ -278,10 +278,16 @@ export class InstructorApi {
   }
 
   async list(): Promise<PresetRecord[]> {
-    const body = await json(await call(this.url('presets')));
-    const items = (body as { data?: unknown } | null)?.data;
+    return (await this.listing()).presets;
+  }
+
+  /** The presets, and why the instructors' are missing when the service's database is unreachable. */
+  async listing(): Promise<{ presets: PresetRecord[]; unavailable: string | null }> {
+    const body = (await json(await call(this.url('presets')))) as { data?: unknown; unavailable?: unknown } | null;
+    const items = body?.data;
     if (!Array.isArray(items)) throw new ServiceError('the service sent no list of presets', null);
-    return items.map(asRecord).filter((p): p is PresetRecord => p !== null);
+    return { presets: items.map(asRecord).filter((p): p is PresetRecord => p !== null),
+      unavailable: typeof body?.unavailable === 'string' ? body.unavailable : null };
   }
 
   async get(slug: string): Promise<PresetRecord> {

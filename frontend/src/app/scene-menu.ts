@@ -20,6 +20,7 @@ export interface SceneMenu {
 export function sceneMenu(dialog: HTMLDialogElement, open: (slug: string) => void, openFile: () => void,
   api = new InstructorApi()): SceneMenu {
   let listed: PresetRecord[] = [];
+  let unavailable: string | null = null;
   let state: 'none' | 'loading' | 'done' | 'failed' = 'none';
   let opener: HTMLElement | null = null;
   /** bumped by `refresh`: a list that was asked for before is out of date when it comes */
@@ -67,7 +68,7 @@ export function sceneMenu(dialog: HTMLDialogElement, open: (slug: string) => voi
       return;
     }
     if (state !== 'done') return;
-    body.replaceChildren(gallery(listed, pick).el);
+    body.replaceChildren(gallery(listed, pick, unavailable).el);
     if (dialog.open) focusSearch();
   }
 
@@ -76,7 +77,7 @@ export function sceneMenu(dialog: HTMLDialogElement, open: (slug: string) => voi
     render();
     const asked = generation;
     try {
-      listed = await api.list();
+      ({ presets: listed, unavailable } = await api.listing());
       state = 'done';
       render();
       if (asked !== generation) void load();

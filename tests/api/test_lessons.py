@@ -83,7 +83,7 @@ def test_a_bad_lesson_file_is_reported_by_name_and_the_rest_load(
 
 def test_a_missing_lessons_folder_is_no_lessons(make_client: Callable[..., TestClient], tmp_path: Path) -> None:
     client = make_client(lessons_dir=tmp_path / "nowhere")
-    assert client.get("/api/presets").json() == {"data": [], "count": 0}
+    assert client.get("/api/presets").json() == {"data": [], "count": 0, "unavailable": None}
 
 
 def test_a_lesson_scene_carries_the_lesson_text(client: TestClient) -> None:

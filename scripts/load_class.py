@@ -142,7 +142,7 @@ def asset_names(scene: Any) -> list[str]:
 
 async def discover(client: httpx.AsyncClient, slugs: list[str]) -> Site:
     """The page's files and each lesson's scene, render and thumbnail, fetched once (which also fills the
-    lab's caches, so that the class's reads are the cached reads they are in a lesson)."""
+    lab's caches, so that the class's reads are the cached reads they are in a lesson after its first minute)."""
     index = await client.get("/")
     index.raise_for_status()
     # the script and style the document names (vite writes them as ./assets/..., relative to the page at /)
@@ -242,15 +242,16 @@ class Run:
     max_send_lag_s: float
     load_before: tuple[float, float, float]
     load_after: tuple[float, float, float]
-    health_after: dict[str, Any]
+    sender_cpu_s: float
+    health_after: list[dict[str, Any]]  # /api/health of each replica (or of the one lab --url answers for)
 
 
 async def run_class(base: str, site: Site, planned: list[Planned], *, students: int, duration_s: float,
-                    timeout_s: float, grace_s: float, forwarded_for: bool) -> Run:
+                    timeout_s: float, grace_s: float, forwarded_for: bool, health_urls: list[str]) -> Run:
     """Send every planned request at its time (never waiting for earlier answers) and time each answer."""
     limits = httpx.Limits(max_connections=6 * students + 10, max_keepalive_connections=6 * students + 10)
     outcomes: list[Outcome] = []
-    load_before = os.getloadavg()
+    load_before, cpu_before = os.getloadavg(), time.process_time()
     async with httpx.AsyncClient(base_url=base, limits=limits, timeout=timeout_s, trust_env=False) as client:
         loop = asyncio.get_running_loop()
         start = loop.time() + 0.5
@@ -288,10 +289,13 @@ async def run_class(base: str, site: Site, planned: list[Planned], *, students: 
         for task in pending:
             task.cancel()
         await asyncio.gather(*pending, return_exceptions=True)
-        health: dict[str, Any] = {}
-        with contextlib.suppress(httpx.HTTPError, ValueError):
-            health = (await client.get("/api/health")).json()
-    return Run(students, duration_s, outcomes, unfinished, max_lag, load_before, os.getloadavg(), health)
+        sender_cpu_s = time.process_time() - cpu_before
+        health: list[dict[str, Any]] = []
+        for url in health_urls:
+            with contextlib.suppress(httpx.HTTPError, ValueError):
+                health.append((await client.get(f"{url}/api/health")).json())
+    return Run(students, duration_s, outcomes, unfinished, max_lag, load_before, os.getloadavg(), sender_cpu_s,
+               health)
 
 
 def percentile(sorted_values: list[float], q: float) -> float:
@@ -359,19 +363,25 @@ def print_table(target: str, runs: list[Run], markdown: bool) -> None:
 
 
 def describe(run: Run) -> str:
-    pool = run.health_after.get("render_pool", {})
-    cache = run.health_after.get("render_cache", {})
-    clients = run.health_after.get("clients", {})
+    labs = []
+    for health in run.health_after:
+        pool, cache = health.get("render_pool", {}), health.get("render_cache", {})
+        labs.append(f"{pool.get('completed', '?')} pool jobs done ({pool.get('failed', '?')} failed, "
+                    f"{pool.get('crashed', '?')} workers lost), render cache {cache.get('hits', '?')} hits / "
+                    f"{cache.get('misses', '?')} misses, {health.get('clients', {}).get('refused', '?')} jobs refused "
+                    f"by the per-client limits")
     return (f"{run.students} students: load average {run.load_before[0]:.2f} before, {run.load_after[0]:.2f} after; "
-            f"the sender was at most {run.max_send_lag_s * 1000:.0f} ms late; after the run the lab answering "
-            f"/api/health had run {pool.get('completed', '?')} pool jobs ({pool.get('failed', '?')} failed), its "
-            f"render cache {cache.get('hits', '?')} hits / {cache.get('misses', '?')} misses, "
-            f"{clients.get('refused', '?')} jobs refused by the per-client limits")
+            f"the sender used {run.sender_cpu_s:.1f} s of CPU and was at most {run.max_send_lag_s * 1000:.0f} ms "
+            f"late; since its start, each replica: " + ("; ".join(labs) or "(no /api/health answer)"))
 
 
-async def measure(base: str, args: argparse.Namespace) -> tuple[Site, list[Run]]:
+async def measure(base: str, args: argparse.Namespace, health_urls: list[str]) -> tuple[Site, list[Run]]:
     async with httpx.AsyncClient(base_url=base, timeout=60, trust_env=False) as client:
         site = await discover(client, args.lessons)
+    for url in health_urls:  # each replica's own caches too: the class's reads are cached reads on every one
+        if url != base:
+            async with httpx.AsyncClient(base_url=url, timeout=60, trust_env=False) as client:
+                await discover(client, args.lessons)
     runs = []
     for students in args.students:
         planned = plan(site, students, duration_s=args.duration, max_requests=args.max_requests,
@@ -380,7 +390,8 @@ async def measure(base: str, args: argparse.Namespace) -> tuple[Site, list[Run]]
         duration = args.duration if len(planned) < args.max_requests else max(planned[-1].at, 1e-3)
         print(f"load_class: {students} students, {len(planned)} requests over {duration:.0f} s ...", file=sys.stderr)
         runs.append(await run_class(base, site, planned, students=students, duration_s=duration,
-                                    timeout_s=args.timeout, grace_s=args.grace, forwarded_for=args.forwarded_for))
+                                    timeout_s=args.timeout, grace_s=args.grace, forwarded_for=args.forwarded_for,
+                                    health_urls=health_urls))
         if students != args.students[-1]:
             await asyncio.sleep(args.pause)  # let the last run's queue drain before the next
     return site, runs
@@ -425,7 +436,7 @@ def main(argv: list[str] | None = None) -> int:
 
     if args.url is not None:
         base = loopback_url(args.url)
-        site, runs = asyncio.run(measure(base, args))
+        site, runs = asyncio.run(measure(base, args, [base]))
         target_name = f"{base}"
     else:
         if args.topology < 1:
@@ -438,7 +449,8 @@ def main(argv: list[str] | None = None) -> int:
             # warning: no access log line per request, as a busy lab would be run
             with Topology(replicas=args.topology, log_level="warning") as topology:
                 base = loopback_url(topology.url)
-                site, runs = asyncio.run(measure(base, args))
+                replicas = [loopback_url(replica.url) for replica in topology.replicas]
+                site, runs = asyncio.run(measure(base, args, replicas))
         except TopologyError as exc:
             print(f"load_class: --topology {args.topology}: {exc}", file=sys.stderr)
             return 1

@@ -4,7 +4,7 @@
  * it), the preset API's writes and history, and the pure parts the dialogs show: the slug of a
  * title, the tags typed in a box, what changed between two versions, who wrote the newer version.
  */
-import { DEFAULT_TIMEOUT_MS, serviceMessage, ServiceError } from './service';
+import { DEFAULT_TIMEOUT_MS, fetchAnswer, serviceMessage, ServiceError } from './service';
 import { asPlace, type CoursePlace } from './presets';
 
 // ---------------------------------------------------------------- the token, for this tab only
@@ -221,16 +221,7 @@ export class StaleVersionError extends ServiceError {
  * StaleVersionError carrying the current preset.
  */
 export async function call(url: string, init: RequestInit = {}, timeoutMs = DEFAULT_TIMEOUT_MS): Promise<Response> {
-  let response: Response;
-  try {
-    response = await fetch(url, { ...init, signal: AbortSignal.timeout(timeoutMs) });
-  } catch (err) {
-    if (err instanceof DOMException && err.name === 'TimeoutError') {
-      throw new ServiceError(`the service did not answer within ${Math.round(timeoutMs / 1000)} s`, null);
-    }
-    const why = err instanceof Error ? err.message : String(err);
-    throw new ServiceError(`the lab's service cannot be reached (${why}): check that it is running, then try again`, null);
-  }
+  const response = await fetchAnswer(url, init, timeoutMs);
   if (response.ok) return response;
   const text = await response.text().catch(() => '');
   let body: unknown = null;

@@ -33,24 +33,48 @@ export async function errorOf(response: Response): Promise<ServiceError> {
 }
 
 export const DEFAULT_TIMEOUT_MS = 90_000;
+/** A busy service (503) or a client over its share (429) is asked again after its Retry-After, this often… */
+export const RETRIES = 2;
+/** …when it asks to wait no longer than this: a longer wait is the student's to choose (the message says). */
+export const MAX_RETRY_AFTER_S = 10;
+
+function retryAfterSeconds(response: Response): number | null {
+  if (response.status !== 503 && response.status !== 429) return null;
+  const header = response.headers.get('Retry-After');
+  if (header === null || header.trim() === '') return null;
+  const value = Number(header);
+  return Number.isFinite(value) && value >= 0 && value <= MAX_RETRY_AFTER_S ? value : null;
+}
 
 /**
- * `fetch(url, init)` with a time limit, resolving with an ok answer only; every failure rejects
- * with a ServiceError.
+ * `fetch(url, init)` with a time limit for each try, asked again (at most RETRIES times) after the
+ * Retry-After of a 503 or 429; every failure to get an answer rejects with a ServiceError.
  */
-export async function request(url: string, init: RequestInit = {}, timeoutMs = DEFAULT_TIMEOUT_MS): Promise<Response> {
-  let response: Response;
-  try {
-    response = await fetch(url, { ...init, signal: AbortSignal.timeout(timeoutMs) });
-  } catch (err) {
-    if (err instanceof DOMException && err.name === 'TimeoutError') {
-      const limit = timeoutMs >= 1000 ? `${Math.round(timeoutMs / 1000)} s` : `${timeoutMs} ms`;
-      throw new ServiceError(`the service did not answer within ${limit}`, null);
+export async function fetchAnswer(url: string, init: RequestInit = {},
+  timeoutMs = DEFAULT_TIMEOUT_MS): Promise<Response> {
+  for (let attempt = 0; ; attempt++) {
+    let response: Response;
+    try {
+      response = await fetch(url, { ...init, signal: AbortSignal.timeout(timeoutMs) });
+    } catch (err) {
+      if (err instanceof DOMException && err.name === 'TimeoutError') {
+        const limit = timeoutMs >= 1000 ? `${Math.round(timeoutMs / 1000)} s` : `${timeoutMs} ms`;
+        throw new ServiceError(`the service did not answer within ${limit}`, null);
+      }
+      const why = err instanceof Error ? err.message : String(err);
+      throw new ServiceError(`the lab's service cannot be reached (${why}): check that it is running, then try again`,
+        null);
     }
-    const why = err instanceof Error ? err.message : String(err);
-    throw new ServiceError(`the lab's service cannot be reached (${why}): check that it is running, then try again`,
-      null);
+    const wait = retryAfterSeconds(response);
+    if (wait === null || attempt >= RETRIES) return response;
+    await response.body?.cancel().catch(() => undefined);
+    await new Promise((resolve) => setTimeout(resolve, wait * 1000));
   }
+}
+
+/** `fetchAnswer`, resolving with an ok answer only; an answer that is not ok rejects with its message. */
+export async function request(url: string, init: RequestInit = {}, timeoutMs = DEFAULT_TIMEOUT_MS): Promise<Response> {
+  const response = await fetchAnswer(url, init, timeoutMs);
   if (!response.ok) throw await errorOf(response);
   return response;
 }

@@ -249,10 +249,14 @@ class Run:
 async def run_class(base: str, site: Site, planned: list[Planned], *, students: int, duration_s: float,
                     timeout_s: float, grace_s: float, forwarded_for: bool, health_urls: list[str]) -> Run:
     """Send every planned request at its time (never waiting for earlier answers) and time each answer."""
-    limits = httpx.Limits(max_connections=6 * students + 10, max_keepalive_connections=6 * students + 10)
     outcomes: list[Outcome] = []
     load_before, cpu_before = os.getloadavg(), time.process_time()
-    async with httpx.AsyncClient(base_url=base, limits=limits, timeout=timeout_s, trust_env=False) as client:
+    async with contextlib.AsyncExitStack() as stack:
+        # a connection pool per student, of 6 as a browser keeps per host: one shared pool of hundreds
+        # costs the sender CPU per request that grows with the connections (httpcore scans them all)
+        browsers = [await stack.enter_async_context(httpx.AsyncClient(
+            base_url=base, limits=httpx.Limits(max_connections=6, max_keepalive_connections=6), timeout=timeout_s,
+            trust_env=False)) for _ in range(students)]
         loop = asyncio.get_running_loop()
         start = loop.time() + 0.5
         max_lag = 0.0
@@ -260,6 +264,7 @@ async def run_class(base: str, site: Site, planned: list[Planned], *, students: 
         async def send(p: Planned) -> None:
             scheduled = start + p.at
             headers = {"X-Forwarded-For": f"10.77.{p.student // 250}.{p.student % 250 + 1}"} if forwarded_for else {}
+            client = browsers[p.student]
             try:
                 if p.form is not None:
                     assert p.image is not None
@@ -293,7 +298,7 @@ async def run_class(base: str, site: Site, planned: list[Planned], *, students: 
         health: list[dict[str, Any]] = []
         for url in health_urls:
             with contextlib.suppress(httpx.HTTPError, ValueError):
-                health.append((await client.get(f"{url}/api/health")).json())
+                health.append((await browsers[0].get(f"{url}/api/health")).json())
     return Run(students, duration_s, outcomes, unfinished, max_lag, load_before, os.getloadavg(), sender_cpu_s,
                health)
 

@@ -418,6 +418,8 @@ def main(argv: list[str] | None = None) -> int:
     target.add_argument("--url", help="a lab that is already running on loopback (a replica or the load balancer)")
     target.add_argument("--topology", type=int, metavar="N",
                         help="start N replicas behind the load balancer on PostgreSQL (scripts/topology.py)")
+    parser.add_argument("--render-workers", type=int, metavar="W",
+                        help="with --topology: render workers per replica (default: the lab's, 2)")
     parser.add_argument("--students", type=student_counts, default=[30], help="class sizes, e.g. 30,100")
     parser.add_argument("--duration", type=float, default=60.0, help="seconds of arrivals per class size")
     parser.add_argument("--max-requests", type=int, default=50_000, help="at most this many requests per class size")
@@ -438,6 +440,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.duration <= 0 or args.max_requests < 1:
         parser.error("--duration must be positive and --max-requests at least 1")
+    if args.render_workers is not None and (args.topology is None or args.render_workers < 1):
+        parser.error("--render-workers: at least 1, and only with --topology (a lab at --url has its own)")
 
     if args.url is not None:
         base = loopback_url(args.url)
@@ -452,7 +456,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"load_class: starting {args.topology} replica(s) behind HAProxy on PostgreSQL ...", file=sys.stderr)
         try:
             # warning: no access log line per request, as a busy lab would be run
-            with Topology(replicas=args.topology, log_level="warning") as topology:
+            with Topology(replicas=args.topology, log_level="warning", render_workers=args.render_workers) as topology:
                 base = loopback_url(topology.url)
                 replicas = [loopback_url(replica.url) for replica in topology.replicas]
                 site, runs = asyncio.run(measure(base, args, replicas))
@@ -460,6 +464,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"load_class: --topology {args.topology}: {exc}", file=sys.stderr)
             return 1
         target_name = f"{args.topology} replica{'s' if args.topology > 1 else ''} via HAProxy"
+        if args.render_workers is not None:
+            target_name += f", {args.render_workers} render worker{'s' if args.render_workers > 1 else ''} each"
 
     print(f"load_class: {target_name}; lessons {', '.join(lesson.slug for lesson in site.lessons)}; "
           f"{args.arrivals} arrivals, reads every {args.read_every:g} s, a comparison every {args.compare_every:g} s; "

@@ -2,7 +2,7 @@
 #   docker build -t lightlab .
 #   docker run -p 8000:8000 -e LIGHTLAB_INSTRUCTOR_TOKEN -v lightlab-data:/data lightlab
 #   (the token from your environment; without one: docker exec <container> cat /data/instructor-token)
-# See docker-compose.yml for the lab with a PostgreSQL service.
+# See docker-compose.yml for replicas of the lab behind HAProxy, on a PostgreSQL service.
 
 # ---- the browser app (Vite: frontend/ -> frontend/dist)
 FROM node:20-bookworm-slim AS frontend
@@ -22,11 +22,12 @@ WORKDIR /app
 COPY pyproject.toml requirements.lock README.md ./
 COPY backend/ backend/
 RUN pip install --no-cache-dir --disable-pip-version-check -c requirements.lock . \
- && useradd --system --create-home --home-dir /home/lab lab \
- && mkdir -p /data && chown lab /data
+ && useradd --system --uid 10001 --user-group --create-home --home-dir /home/lab lab \
+ && mkdir -p /data && chown lab:lab /data
 COPY --from=frontend /src/frontend/dist /app/frontend/dist
 
-USER lab
+# Not root; numeric, so that a runtime that refuses root images (Kubernetes' runAsNonRoot) can tell.
+USER 10001:10001
 ENV LIGHTLAB_FRONTEND_DIR=/app/frontend/dist \
     LIGHTLAB_DATA_DIR=/data \
     PYTHONUNBUFFERED=1

@@ -6,7 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # libosmesa6-dev, libglu1-mesa-dev, freeglut3-dev and gcc build the OpenGL programs `lightlab code` writes
-DEBIAN_PACKAGES=(libosmesa6 chromium fonts-dejavu-core libosmesa6-dev libglu1-mesa-dev freeglut3-dev gcc libc6-dev)
+# haproxy is the load balancer of the replica tests (tests/replicas, scripts/topology.py run it on loopback)
+DEBIAN_PACKAGES=(libosmesa6 chromium fonts-dejavu-core libosmesa6-dev libglu1-mesa-dev freeglut3-dev gcc libc6-dev
+                 haproxy)
 # The machine's own Python and Node.js are used; Debian's stand in where they are missing.
 python3 -c "import ensurepip" 2>/dev/null || DEBIAN_PACKAGES+=(python3 python3-venv)
 command -v npm >/dev/null 2>&1 || DEBIAN_PACKAGES+=(nodejs npm)

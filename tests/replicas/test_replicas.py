@@ -254,9 +254,10 @@ def test_a_replica_killed_under_load_loses_no_answered_write(lab: Topology) -> N
     client, as each has one request at a time). A read it had taken is tried again on the survivor by the
     balancer (`retry-on empty-response`); a write is not (it may have been committed), so the client gets
     a 502 for it, or (seen most often) its connection closed with no answer, which HTTP lets a client read as
-    "try again if you know it is safe". Every request that starts after the kill connects to the survivor (a refused connection is
-    retried elsewhere, and the dead replica is taken out at once): it succeeds. Every write answered 2xx is
-    then in the database, at the version and with the title it was answered with."""
+    "try again if you know it is safe". Every request that starts after the kill connects to the survivor
+    (a refused connection is retried elsewhere, and the dead replica is taken out at once): it succeeds.
+    Every write answered 2xx is then in the database, at the version and with the title it was answered
+    with."""
     lab.wait_until_in_service()
     victim = lab.replicas[0]
     load = Load(lab)

@@ -1,6 +1,7 @@
 """What a class costs: N students on one lab, as open-loop load on loopback, with latency per kind of request.
 
     .venv/bin/python scripts/load_class.py --url http://127.0.0.1:8000 --students 30,100 --duration 60
+    LIGHTLAB_POSTGRES=1 source scripts/postgres.sh    # --topology needs a PostgreSQL server
     .venv/bin/python scripts/load_class.py --topology 2 --students 30,100 --duration 60 --markdown
 
 Each simulated student opens a lesson as the page does (the document and its script and style, then

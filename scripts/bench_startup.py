@@ -23,7 +23,6 @@ import argparse
 import gzip
 import os
 import platform
-import socket
 import statistics
 import subprocess
 import sys
@@ -35,6 +34,7 @@ from typing import Any
 from urllib.parse import urlsplit
 
 from lightlab.crosscheck.browser import CHROMIUM, CHROMIUM_ARGS
+from lightlab.loopback import free_port
 
 ROOT = Path(__file__).resolve().parents[1]
 DIST = ROOT / "frontend" / "dist"
@@ -66,12 +66,6 @@ MEASURE = """async () => {
            domContentLoaded: nav.domContentLoadedEventEnd, load: nav.loadEventEnd, ready: window.__startupReady,
            transferred: resources.reduce((sum, e) => sum + e.transferSize, nav.transferSize) };
 }"""
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def start_lab(data_dir: Path) -> tuple[str, subprocess.Popen[bytes]]:

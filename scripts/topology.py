@@ -36,9 +36,10 @@ import time
 import types
 import urllib.error
 import urllib.request
-import uuid
 from dataclasses import dataclass
 from pathlib import Path
+
+from lightlab.loopback import free_port, throwaway_database
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 HAPROXY_TEMPLATE = REPO_ROOT / "deploy" / "haproxy.cfg"
@@ -48,13 +49,6 @@ START_TIMEOUT_S = 90.0  # a loaded two-core machine: each replica imports numpy,
 
 class TopologyError(RuntimeError):
     """The topology could not be started; the message says which part and shows its log."""
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port: int = s.getsockname()[1]
-        return port
 
 
 def _answers(url: str, timeout_s: float = 5.0) -> bool:
@@ -159,7 +153,7 @@ class Topology:
         self._workdir_given = workdir
         self.workdir = Path()
         self.database_url = ""
-        self._made_database: str | None = None
+        self._database = contextlib.ExitStack()  # the throwaway database, when this topology made one
         self.replicas: list[Replica] = []
         self.lb_process: subprocess.Popen[bytes] | None = None
         self.lb_config = Path()
@@ -204,28 +198,11 @@ class Topology:
         self._start_balancer()
 
     def _make_database(self) -> str:
-        import psycopg
-        from sqlalchemy.engine import make_url
-
         assert self.admin_url is not None
-        admin = make_url(self.admin_url).set(drivername="postgresql")
-        name = f"lightlab_topo_{uuid.uuid4().hex[:12]}"
-        with psycopg.connect(admin.render_as_string(hide_password=False), autocommit=True) as conn:
-            conn.execute(f'CREATE DATABASE "{name}"')
-        self._made_database = name
-        return admin.set(database=name).render_as_string(hide_password=False)
+        return self._database.enter_context(throwaway_database(self.admin_url, "lightlab_topo"))
 
     def _drop_database(self) -> None:
-        if self._made_database is None:
-            return
-        import psycopg
-        from sqlalchemy.engine import make_url
-
-        assert self.admin_url is not None
-        admin = make_url(self.admin_url).set(drivername="postgresql")
-        with psycopg.connect(admin.render_as_string(hide_password=False), autocommit=True) as conn:
-            conn.execute(f'DROP DATABASE IF EXISTS "{self._made_database}" WITH (FORCE)')
-        self._made_database = None
+        self._database.close()
 
     def replica_env(self) -> dict[str, str]:
         """What every replica is given: this environment less its own lab settings, then the shared ones."""
@@ -295,7 +272,7 @@ class Topology:
         try:
             self._drop_database()
         except Exception as exc:
-            errors.append(f"dropping database {self._made_database}: {exc}")
+            errors.append(f"dropping database {self.database_url}: {exc}")
         if self._workdir_given is None and self.workdir != Path() and self.workdir.exists():
             shutil.rmtree(self.workdir, ignore_errors=True)
         if errors:

@@ -34,7 +34,7 @@ def _corpus() -> list[CrossScene]:
 
 
 def test_presets_and_corpus_agree(record_property: Callable[[str, object], None]) -> None:
-    out = ARTIFACTS / "crosscheck-token-0123456789"
+    out = ARTIFACTS / "crosscheck"
     results = crosscheck(_corpus(), out, base_url=None, include_presets=True)
     record_property("crosscheck_report", str(out / "index.html"))
     presets = [r for r in results if r.source == "preset"]

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import os
-import uuid
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -17,10 +16,10 @@ from typing import Any
 import pytest
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
-from sqlalchemy.engine import make_url
 
 from lightlab.api import create_app
 from lightlab.api.config import Settings
+from lightlab.loopback import throwaway_database
 
 TOKEN = "test-instructor-token-0123456789"
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
@@ -31,19 +30,6 @@ SettingsFactory = Callable[..., Settings]
 # (test_limits.py), and raised out of the way of the other tests.
 UNLIMITED_CLIENTS: dict[str, Any] = {"client_jobs_per_minute": 1e6, "client_burst": 100_000,
                                      "client_concurrent_jobs": 1000, "auth_failures_allowed": 100_000}
-
-
-def small_scene(**fields: Any) -> dict[str, Any]:
-    """A quick scene (64 x 48): one lit sphere."""
-    scene: dict[str, Any] = {
-        "format": "lightlab-scene/1",
-        "viewport": {"width": 64, "height": 48},
-        "lights": [{"position": [1, 2, 3, 0]}],
-        "objects": [{"mesh": {"primitive": "sphere", "slices": 16, "stacks": 8},
-                     "material": {"diffuse": [0.2, 0.5, 0.9, 1]}}],
-    }
-    scene.update(fields)
-    return scene
 
 
 def scene_bytes(scene: dict[str, Any]) -> bytes:
@@ -105,19 +91,9 @@ def client(make_client: Callable[..., TestClient]) -> TestClient:
 
 def _postgres_database() -> Iterator[str]:
     """A fresh database on the test server, dropped afterwards."""
-    import psycopg
-
     assert POSTGRES_URL is not None
-    name = f"lightlab_t_{uuid.uuid4().hex[:12]}"
-    admin = make_url(POSTGRES_URL).set(drivername="postgresql")
-    dsn = admin.render_as_string(hide_password=False)
-    with psycopg.connect(dsn, autocommit=True) as conn:
-        conn.execute(f'CREATE DATABASE "{name}"')
-    try:
-        yield admin.set(database=name).render_as_string(hide_password=False)
-    finally:
-        with psycopg.connect(dsn, autocommit=True) as conn:
-            conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+    with throwaway_database(POSTGRES_URL) as url:
+        yield url
 
 
 @pytest.fixture(params=["sqlite", "postgresql"])

@@ -11,8 +11,9 @@ import pytest
 from fastapi.testclient import TestClient
 
 from lightlab.api import create_app
+from support import small_scene
 
-from .conftest import AUTH, SettingsFactory, assert_error, small_scene
+from .conftest import AUTH, SettingsFactory, assert_error
 
 Client = Callable[..., TestClient]
 

@@ -16,8 +16,9 @@ from PIL import Image
 from lightlab.compare import png_bytes, read_png
 from lightlab.renderers import render_image
 from lightlab.scene import parse_scene
+from support import small_scene
 
-from .conftest import assert_error, small_scene
+from .conftest import assert_error
 
 SCENE = small_scene(title="compare")
 FIGURES = {"renderer", "agree", "width", "height", "matching_fraction", "matching_fraction_a",

@@ -10,8 +10,7 @@ from typing import Any
 from fastapi.testclient import TestClient
 
 from lightlab.presets import load_lessons
-
-from .conftest import small_scene
+from support import small_scene
 
 
 def lesson_file(slug: str, **fields: Any) -> dict[str, Any]:

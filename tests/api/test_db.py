@@ -11,8 +11,7 @@ from alembic.migration import MigrationContext
 from lightlab.db import crud
 from lightlab.db.models import Base
 from lightlab.db.session import current_revision, make_engine, session_factory, upgrade
-
-from .conftest import small_scene
+from support import small_scene
 
 
 def test_migrations_create_exactly_the_models(engine_url: str) -> None:

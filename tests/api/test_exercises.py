@@ -30,8 +30,9 @@ from lightlab.db.session import alembic_config, make_engine, session_factory, up
 from lightlab.exercises import Tolerance, UnlockedPathError, check_unlocked, filled, first_locked_change
 from lightlab.renderers import render_image
 from lightlab.scene import parse_scene
+from support import small_scene
 
-from .conftest import AUTH, assert_error, small_scene
+from .conftest import AUTH, assert_error
 
 Client = Callable[..., TestClient]
 

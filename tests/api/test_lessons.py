@@ -13,8 +13,7 @@ from fastapi.testclient import TestClient
 
 from lightlab.compare import read_png
 from lightlab.presets import LESSONS_DIR, load_lessons
-
-from .conftest import small_scene
+from support import small_scene
 
 # the first lessons: links and other tests use these slugs, so they stay (tests/test_course.py checks the course)
 TOPICS = {

@@ -14,8 +14,9 @@ import trimesh
 from fastapi.testclient import TestClient
 
 from lightlab.meshes import DEFAULT_LIBRARY
+from support import small_scene
 
-from .conftest import assert_error, small_scene
+from .conftest import assert_error
 
 TETRA_OBJ = b"""# a tetrahedron
 v 0 0 0

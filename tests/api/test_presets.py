@@ -14,8 +14,9 @@ import pytest
 from fastapi.testclient import TestClient
 
 from lightlab.scene import parse_scene
+from support import small_scene
 
-from .conftest import AUTH, assert_error, small_scene
+from .conftest import AUTH, assert_error
 
 Client = Callable[..., TestClient]
 

@@ -16,8 +16,9 @@ from lightlab.compare import compare_maps, read_png
 from lightlab.meshes import build_mesh, scene_triangles
 from lightlab.renderers import render_image
 from lightlab.scene import parse_scene
+from support import small_scene
 
-from .conftest import assert_error, scene_bytes, small_scene
+from .conftest import assert_error, scene_bytes
 
 
 @pytest.fixture(scope="module")

@@ -20,8 +20,9 @@ from lightlab.api.render_pool import (
     RenderPool,
     WorkerCrashedError,
 )
+from support import small_scene
 
-from .conftest import assert_error, small_scene
+from .conftest import assert_error
 
 # About a second of work for the reference renderer: a finely divided plane filling the view.
 SLOW_SCENE = small_scene(viewport={"width": 400, "height": 400},

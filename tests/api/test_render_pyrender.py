@@ -11,8 +11,9 @@ from fastapi.testclient import TestClient
 from lightlab.compare import read_png
 from lightlab.renderers import render_image
 from lightlab.scene import parse_scene
+from support import small_scene
 
-from .conftest import assert_error, small_scene
+from .conftest import assert_error
 
 
 def test_pyrender_answers_a_png_of_the_viewport(client: TestClient) -> None:

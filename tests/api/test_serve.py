@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import stat
 import subprocess
 import sys
@@ -17,16 +16,10 @@ from pathlib import Path
 
 import httpx
 
-from .conftest import small_scene
+from lightlab.loopback import free_port
+from support import small_scene
 
 GOOD = "served-token-0123456789"
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port: int = s.getsockname()[1]
-        return port
 
 
 def clean_env(**extra: str) -> dict[str, str]:

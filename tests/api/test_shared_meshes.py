@@ -14,7 +14,9 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 
-from .conftest import AUTH, SettingsFactory, assert_error, small_scene
+from support import small_scene
+
+from .conftest import AUTH, SettingsFactory, assert_error
 
 TETRAHEDRON = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
 

@@ -18,8 +18,9 @@ from fastapi.testclient import TestClient
 
 from lightlab.api.routes.thumbnails import THUMBNAIL_BOX, thumbnail_size
 from lightlab.compare import read_png
+from support import small_scene
 
-from .conftest import AUTH, assert_error, small_scene
+from .conftest import AUTH, assert_error
 
 Client = Callable[..., TestClient]
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import base64
 import json
-import socket
 import tempfile
 import threading
 import time
@@ -30,6 +29,7 @@ from numpy.typing import NDArray
 from lightlab.compare import read_png
 from lightlab.crosscheck.browser import CHROMIUM as CHROMIUM_PATH
 from lightlab.crosscheck.browser import CHROMIUM_ARGS
+from lightlab.loopback import free_port
 
 ROOT = Path(__file__).resolve().parents[2]
 DIST = ROOT / "frontend" / "dist"
@@ -37,12 +37,6 @@ CHROMIUM = Path(CHROMIUM_PATH)
 FIGURES_KEY = "webgl_figures"
 
 sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is a dev dependency: pip install -e .[dev]")
-
-
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def _make_app(data_dir: Path) -> Any:
@@ -60,7 +54,7 @@ def serving(app: Any, name: str) -> Iterator[str]:
 
     if not (DIST / "index.html").is_file():
         pytest.fail("the frontend is not built: run `npm run build` (scripts/test.sh does)")
-    port = _free_port()
+    port = free_port()
     server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning", lifespan="on"))
     thread = threading.Thread(target=server.run, name=name, daemon=True)
     thread.start()

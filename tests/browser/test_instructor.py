@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import os
 import tempfile
-import uuid
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -19,7 +18,8 @@ from typing import Any
 
 import httpx
 import pytest
-from sqlalchemy.engine import make_url
+
+from lightlab.loopback import throwaway_database
 
 from .conftest import DIST, LabPage, pick_preset, serving
 from .controls import set_through_page, value_at, wait_for
@@ -42,24 +42,14 @@ SCENE: dict[str, Any] = {
 @contextmanager
 def postgres_database() -> Iterator[str]:
     """A fresh database on the test server, dropped afterwards."""
-    import psycopg
-
     url = os.environ.get("LIGHTLAB_TEST_POSTGRES_URL")
     if not url:
         if os.environ.get("CI") == "true":
             pytest.fail("LIGHTLAB_TEST_POSTGRES_URL is not set: in CI the instructor flow must run on PostgreSQL "
                         "(scripts/test.sh sources scripts/postgres.sh, which sets it)")
         pytest.skip("PostgreSQL: set LIGHTLAB_TEST_POSTGRES_URL (`LIGHTLAB_POSTGRES=1 source scripts/postgres.sh`)")
-    name = f"lightlab_b_{uuid.uuid4().hex[:12]}"
-    admin = make_url(url).set(drivername="postgresql")
-    dsn = admin.render_as_string(hide_password=False)
-    with psycopg.connect(dsn, autocommit=True) as conn:
-        conn.execute(f'CREATE DATABASE "{name}"')
-    try:
-        yield admin.set(database=name).render_as_string(hide_password=False)
-    finally:
-        with psycopg.connect(dsn, autocommit=True) as conn:
-            conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+    with throwaway_database(url, "lightlab_b") as database_url:
+        yield database_url
 
 
 @contextmanager

@@ -16,12 +16,10 @@ import contextlib
 import json
 import os
 import signal
-import socket
 import sqlite3
 import subprocess
 import sys
 import time
-import uuid
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,24 +29,14 @@ import httpx
 import pytest
 from sqlalchemy.engine import make_url
 
+from lightlab.loopback import free_port, throwaway_database
+from support import small_scene
+
 TOKEN = "faults-instructor-token-0123456789"
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
 POSTGRES_URL = os.environ.get("LIGHTLAB_TEST_POSTGRES_URL")
 START_TIMEOUT_S = 90.0  # a loaded two-core machine, workers importing numpy, trimesh and PyOpenGL
 UNREACHABLE = "the database is unreachable"
-
-
-def small_scene(**fields: Any) -> dict[str, Any]:
-    """A quick scene (64 x 48): one lit sphere."""
-    scene: dict[str, Any] = {
-        "format": "lightlab-scene/1",
-        "viewport": {"width": 64, "height": 48},
-        "lights": [{"position": [1, 2, 3, 0]}],
-        "objects": [{"mesh": {"primitive": "sphere", "slices": 16, "stacks": 8},
-                     "material": {"diffuse": [0.2, 0.5, 0.9, 1]}}],
-    }
-    scene.update(fields)
-    return scene
 
 
 def preset_body(slug: str, title: str, **fields: Any) -> dict[str, Any]:
@@ -72,13 +60,6 @@ def error_of(response: httpx.Response, status: int | None = None) -> dict[str, A
     assert isinstance(error["message"], str) and error["message"]
     assert "Traceback" not in error["message"]
     return dict(error)
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port: int = s.getsockname()[1]
-        return port
 
 
 # --------------------------------------------------------------------------- the server
@@ -293,17 +274,10 @@ def _admin() -> Iterator[Any]:
 
 
 def _postgres_database() -> Iterator[str]:
-    """A fresh database on the test server, dropped afterwards."""
-    name = f"lightlab_f_{uuid.uuid4().hex[:12]}"
-    with _admin() as admin:
-        admin.execute(f'CREATE DATABASE "{name}"')
-    try:
-        assert POSTGRES_URL is not None
-        yield make_url(POSTGRES_URL).set(drivername="postgresql", database=name).render_as_string(hide_password=False)
-    finally:
-        with _admin() as admin:
-            admin.execute(f'ALTER DATABASE "{name}" ALLOW_CONNECTIONS true')
-            admin.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+    """A fresh database on the test server, dropped afterwards (also after a test made it refuse connections)."""
+    assert POSTGRES_URL is not None
+    with throwaway_database(POSTGRES_URL, "lightlab_f") as url:
+        yield url
 
 
 @pytest.fixture(params=["sqlite", "postgresql"])

@@ -24,8 +24,9 @@ from sqlalchemy.pool import QueuePool
 from lightlab.api.database import database_unavailable, install_database_handlers
 from lightlab.api.errors import CatchAllMiddleware, install_handlers
 from lightlab.db.session import engine_timeouts, make_engine
+from lightlab.loopback import free_port
 
-from .conftest import UNREACHABLE, error_of, free_port
+from .conftest import UNREACHABLE, error_of
 
 
 @pytest.fixture

@@ -18,8 +18,9 @@ from concurrent.futures import ThreadPoolExecutor
 import httpx
 
 from lightlab.db.session import LOCK_TIMEOUT_S
+from support import small_scene
 
-from .conftest import AUTH, UNREACHABLE, Database, compare, error_of, preset_body, small_scene
+from .conftest import AUTH, UNREACHABLE, Database, compare, error_of, preset_body
 
 LESSON = "flat-vs-smooth"
 

@@ -21,8 +21,9 @@ from sqlalchemy.orm import Session
 
 from lightlab.db.models import Preset, PresetVersion
 from lightlab.scene import parse_scene
+from support import small_scene
 
-from .conftest import AUTH, Database, integrity_check, preset_body, small_scene
+from .conftest import AUTH, Database, integrity_check, preset_body
 
 WRITERS = 6
 ACKED_BEFORE_KILL = 40  # answered writes before the kill

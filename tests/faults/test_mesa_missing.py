@@ -19,7 +19,9 @@ from pathlib import Path
 import httpx
 import pytest
 
-from .conftest import AUTH, LabServer, compare, error_of, preset_body, small_scene
+from support import small_scene
+
+from .conftest import AUTH, LabServer, compare, error_of, preset_body
 
 OSMESA_NAMES = ["libOSMesa.so"] + [f"libOSMesa.so.{i}" for i in range(10)]
 

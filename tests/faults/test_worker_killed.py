@@ -16,7 +16,9 @@ from typing import Any
 
 import httpx
 
-from .conftest import LabServer, alive, compare, cpu_seconds, error_of, small_scene
+from support import small_scene
+
+from .conftest import LabServer, alive, compare, cpu_seconds, error_of
 
 
 def slow_scene() -> dict[str, Any]:

@@ -40,6 +40,8 @@ from typing import Any, Literal
 
 from PIL import Image
 
+from support import small_scene
+
 from .harness import CLOSED, TOKEN
 
 KiB = 1024
@@ -91,19 +93,6 @@ def const(data: bytes) -> Callable[[], bytes]:
 
 
 # --------------------------------------------------------------------------- building blocks
-
-def small_scene(**fields: Any) -> dict[str, Any]:
-    """A quick scene (64 x 48): one lit sphere."""
-    scene: dict[str, Any] = {
-        "format": "lightlab-scene/1",
-        "viewport": {"width": 64, "height": 48},
-        "lights": [{"position": [1, 2, 3, 0]}],
-        "objects": [{"mesh": {"primitive": "sphere", "slices": 16, "stacks": 8},
-                     "material": {"diffuse": [0.2, 0.5, 0.9, 1]}}],
-    }
-    scene.update(fields)
-    return scene
-
 
 def scene_text(**fields: Any) -> bytes:
     return json.dumps(small_scene(**fields), separators=(",", ":")).encode()

@@ -22,6 +22,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from lightlab.loopback import free_port, throwaway_database
+
 TOKEN = "hostile-corpus-instructor-token-0123"
 CLOSED = 0  # the status of an exchange the server ended without an answer
 
@@ -284,13 +286,6 @@ class MemorySampler:
 # --------------------------------------------------------------------------- the server
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port: int = s.getsockname()[1]
-        return port
-
-
 @dataclass
 class Server:
     process: subprocess.Popen[bytes]
@@ -360,18 +355,5 @@ def serve(tmp: Path, *, database_url: str | None = None, env: Mapping[str, str] 
 @contextlib.contextmanager
 def postgres_database(server_url: str) -> Iterator[str]:
     """A fresh database on the PostgreSQL server at `server_url` (LIGHTLAB_TEST_POSTGRES_URL), dropped after."""
-    import uuid
-
-    import psycopg
-    from sqlalchemy.engine import make_url
-
-    name = f"lightlab_hostile_{uuid.uuid4().hex[:12]}"
-    admin = make_url(server_url).set(drivername="postgresql")
-    dsn = admin.render_as_string(hide_password=False)
-    with psycopg.connect(dsn, autocommit=True) as conn:
-        conn.execute(f'CREATE DATABASE "{name}"')
-    try:
-        yield admin.set(database=name).render_as_string(hide_password=False)
-    finally:
-        with psycopg.connect(dsn, autocommit=True) as conn:
-            conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+    with throwaway_database(server_url, "lightlab_hostile") as url:
+        yield url

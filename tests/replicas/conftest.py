@@ -12,7 +12,6 @@ import shutil
 import sys
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import pytest
 
@@ -22,19 +21,6 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from topology import Topology  # noqa: E402
 
 POSTGRES_URL = os.environ.get("LIGHTLAB_TEST_POSTGRES_URL")
-
-
-def small_scene(**fields: Any) -> dict[str, Any]:
-    """A quick scene (64 x 48): one lit sphere."""
-    scene: dict[str, Any] = {
-        "format": "lightlab-scene/1",
-        "viewport": {"width": 64, "height": 48},
-        "lights": [{"position": [1, 2, 3, 0]}],
-        "objects": [{"mesh": {"primitive": "sphere", "slices": 16, "stacks": 8},
-                     "material": {"diffuse": [0.2, 0.5, 0.9, 1]}}],
-    }
-    scene.update(fields)
-    return scene
 
 
 def haproxy() -> str:

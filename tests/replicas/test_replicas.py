@@ -21,7 +21,7 @@ import httpx
 from PIL import Image
 from topology import Topology
 
-from .conftest import small_scene
+from support import small_scene
 
 # A tetrahedron, as an instructor would upload it.
 TETRA_OBJ = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import socket
 import subprocess
 import sys
 import tempfile
@@ -14,6 +13,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..loopback import free_port
+
 
 def lab_is_up(base_url: str) -> bool:
     try:
@@ -23,19 +24,13 @@ def lab_is_up(base_url: str) -> bool:
         return False
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 @contextmanager
 def running_lab(base_url: str | None, start_timeout_s: float = 60.0) -> Iterator[str]:
     """The base URL of a running lab: `base_url` when one answers there, else one started here."""
     if base_url and lab_is_up(base_url):
         yield base_url.rstrip("/")
         return
-    port = _free_port()
+    port = free_port()
     url = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryDirectory(prefix="lightlab-crosscheck-") as data_dir:
         token = os.environ.get("LIGHTLAB_INSTRUCTOR_TOKEN", "crosscheck-token-0123456789")

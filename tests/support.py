@@ -1,0 +1,18 @@
+"""What tests of several folders share (importable as `support`: pytest puts tests/ on the path)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+def small_scene(**fields: Any) -> dict[str, Any]:
+    """A quick scene (64 x 48): one lit sphere."""
+    scene: dict[str, Any] = {
+        "format": "lightlab-scene/1",
+        "viewport": {"width": 64, "height": 48},
+        "lights": [{"position": [1, 2, 3, 0]}],
+        "objects": [{"mesh": {"primitive": "sphere", "slices": 16, "stacks": 8},
+                     "material": {"diffuse": [0.2, 0.5, 0.9, 1]}}],
+    }
+    scene.update(fields)
+    return scene

@@ -37,12 +37,22 @@ def _shifted(a: NDArray[_Int], dy: int, dx: int, fill: int) -> NDArray[_Int]:
 
 
 def matches(a: NDArray[np.uint8], b: NDArray[np.uint8], tolerance: int = TOLERANCE) -> NDArray[np.bool_]:
-    """(H, W) bool: where a pixel of `a` has a pixel within `tolerance` in its 3x3 neighborhood in `b`."""
-    a16, b16 = a.astype(np.int16), b.astype(np.int16)
-    found = np.zeros(a.shape[:2], dtype=bool)
+    """(H, W) bool: where a pixel of `a` has a pixel within `tolerance` in its 3x3 neighborhood in `b`.
+
+    `b` is padded once (a pixel outside the image never matches) and each neighbour is a view of it;
+    the channels are compared one by one, since a reduction over a last axis of 3 is slow in numpy.
+    """
+    h, w = a.shape[:2]
+    a16 = a.astype(np.int16)
+    padded = np.full((h + 2, w + 2, a.shape[2]), -1000, dtype=np.int16)
+    padded[1:-1, 1:-1] = b
+    found = np.zeros((h, w), dtype=bool)
     for dy, dx in _SHIFTS:
-        q = _shifted(b16, dy, dx, fill=-1000)  # a pixel outside the image never matches
-        found |= np.all(np.abs(a16 - q) <= tolerance, axis=2)
+        q = padded[1 + dy:1 + dy + h, 1 + dx:1 + dx + w]
+        here = np.abs(a16[..., 0] - q[..., 0]) <= tolerance
+        for c in range(1, a.shape[2]):
+            here &= np.abs(a16[..., c] - q[..., c]) <= tolerance
+        found |= here
     return found
 
 

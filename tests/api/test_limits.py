@@ -23,8 +23,9 @@ from lightlab.api.limits import ClientLimiter, ClientLimitError
 from lightlab.api.render_pool import JobCancelledError, RenderJob, RenderPool
 from lightlab.jsontext import JsonTextError, loads, nesting_depth
 from lightlab.scene import parse_scene
+from support import small_scene
 
-from .conftest import AUTH, SettingsFactory, assert_error, scene_bytes, small_scene
+from .conftest import AUTH, SettingsFactory, assert_error, scene_bytes
 
 DEEP = b'{"format": "lightlab-scene/1", "title": ' + b"[" * 1000 + b"]" * 1000 + b"}"
 HUGE_INT = b'{"format": "lightlab-scene/1", "viewport": {"width": ' + b"7" * 5000 + b', "height": 4}}'
@@ -225,7 +226,10 @@ def test_a_job_over_the_workers_memory_limit_is_422_and_the_worker_is_replaced(
 # --------------------------------------------------------------------------- cancelled jobs
 
 
-def test_a_cancelled_job_stops_its_worker_and_the_next_job_runs() -> None:
+def test_a_cancelled_job_stops_its_worker_and_the_next_job_runs(monkeypatch: pytest.MonkeyPatch) -> None:
+    import lightlab.api.render_pool as render_pool
+
+    monkeypatch.setattr(render_pool, "CANCEL_GRACE_S", 0.2)  # the running job has run longer than that
     pool = RenderPool(workers=1, queue=2, timeout_s=60, upload_dir=None)
     try:
         pool.submit(RenderJob(canonical_json(parse_scene(small_scene())), "reference")).result(timeout=120)
@@ -241,6 +245,27 @@ def test_a_cancelled_job_stops_its_worker_and_the_next_job_runs() -> None:
         done = pool.submit(RenderJob(canonical_json(parse_scene(small_scene())), "reference")).result(timeout=120)
         assert done.startswith(b"\x89PNG") and pool.worker_pids() != [pid]
         assert pool.stats()["cancelled"] == 2
+    finally:
+        pool.close()
+
+
+def test_a_cancelled_job_that_is_nearly_done_is_let_finish() -> None:
+    """A comparison takes a fraction of a second, a new worker seconds: within CANCEL_GRACE_S of its start a
+    cancelled job finishes on its worker (its answer unread) instead of having the worker killed."""
+    pool = RenderPool(workers=1, queue=2, timeout_s=60, upload_dir=None)
+    try:
+        job = RenderJob(canonical_json(parse_scene(small_scene())), "reference")
+        pool.submit(job).result(timeout=120)
+        pid = pool.worker_pids()
+        future = pool.submit(RenderJob(canonical_json(parse_scene(small_scene(title="quick"))), "reference"))
+        while not future.done():  # until a worker has taken it (a quick job may even be done by then)
+            ticket = pool._tickets.get(future)
+            if ticket is not None and ticket.worker is not None:
+                break
+            time.sleep(0.001)
+        pool.cancel(future)
+        assert future.result(timeout=10).startswith(b"\x89PNG")
+        assert pool.worker_pids() == pid and pool.stats()["cancelled"] == 0
     finally:
         pool.close()
 

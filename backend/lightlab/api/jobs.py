@@ -288,6 +288,7 @@ class Jobs:
                 except JobCancelledError:
                     raise ClientGoneError() from None
             if await request.is_disconnected():
+                waiter.cancel()  # the shield's outer future only: its inner one's end is then retrieved, unlogged
                 on_gone()
                 raise ClientGoneError()
 

@@ -45,6 +45,9 @@ from ..compare import MIN_MATCHING, TOLERANCE
 log = logging.getLogger("lightlab.render_pool")
 
 START_TIMEOUT_S = 120.0  # a worker importing numpy, trimesh and PyOpenGL on a slow machine
+# A cancelled job that has run this long is stopped at once; a younger one gets until then to finish: a
+# comparison (about 0.2 s) costs less to finish than a new worker (a few seconds of imports) costs to start.
+CANCEL_GRACE_S = 2.0
 
 
 # --------------------------------------------------------------------------- jobs
@@ -520,6 +523,7 @@ class _Ticket:
     def __init__(self) -> None:
         self.cancelled = False
         self.worker: _Worker | None = None
+        self.started = 0.0  # time.monotonic() when its worker took it
 
 
 class RenderPool:
@@ -577,8 +581,9 @@ class RenderPool:
         return await asyncio.shield(asyncio.wrap_future(self.submit(job)))
 
     def cancel(self, future: concurrent.futures.Future[Any]) -> None:
-        """Stop a job nobody waits for any more: one not started never runs, a running one has its worker
-        killed (and replaced by the next job). Its future fails with `JobCancelledError`."""
+        """Stop a job nobody waits for any more: one not started never runs; a running one has its worker
+        killed (and replaced by the next job) once it has run `CANCEL_GRACE_S`, unless it is done by then.
+        A job stopped so fails with `JobCancelledError`."""
         if future.cancel():
             return
         with self._lock:
@@ -586,8 +591,21 @@ class RenderPool:
             if ticket is None:
                 return  # already done
             ticket.cancelled = True
-            worker = ticket.worker
-        if worker is not None and worker.process.is_alive():
+            worker, left = ticket.worker, CANCEL_GRACE_S - (time.monotonic() - ticket.started)
+        if worker is None:
+            return  # still waiting for a worker: it leaves the queue by itself
+        if left <= 0:
+            self._stop_if_running(future, worker)
+        else:
+            timer = threading.Timer(left, self._stop_if_running, (future, worker))
+            timer.daemon = True
+            timer.start()
+
+    def _stop_if_running(self, future: concurrent.futures.Future[Any], worker: _Worker) -> None:
+        with self._lock:
+            ticket = self._tickets.get(future)
+            running = ticket is not None and ticket.worker is worker and not future.done()
+        if running and worker.process.is_alive():
             with contextlib.suppress(OSError):
                 worker.process.kill()
 
@@ -699,7 +717,7 @@ class RenderPool:
                 raise JobCancelledError("the job was cancelled before it started")
             worker = self._take_worker()
             with self._lock:
-                ticket.worker = worker
+                ticket.worker, ticket.started = worker, time.monotonic()
             healthy = False
             started = time.monotonic()
             try:

@@ -204,17 +204,18 @@ class MeshStore:
 
     # ------------------------------------------------------------------ the shared store
 
-    def save(self, ident: str, referenced: frozenset[str]) -> bool:
+    def save(self, ident: str, scenes: Iterable[Any] = ()) -> bool:
         """Save the upload this replica's worker just stored (`<upload_dir>/<id>.npz`) in the database;
-        False when it was there already. Past the quota the oldest unreferenced uploads are removed
-        first; raises UploadQuotaError when that cannot make room."""
+        False when it was there already. Past the quota the oldest uploads that neither a preset, an
+        exercise nor one of `scenes` (the lessons') names are removed first; raises UploadQuotaError
+        when that cannot make room."""
         path = self.upload_dir / f"{ident}.npz"
         blob = path.read_bytes()
         vertex_count, triangle_count = _stored_counts(path)
         with self.sessions() as session:
-            if session.get(StoredMesh, ident) is not None:
-                return False
-            self._make_room(session, ident, len(blob), referenced)
+            if session.execute(select(StoredMesh.id).where(StoredMesh.id == ident)).first() is not None:
+                return False  # (asked by key only: the row's blob is not read)
+            self._make_room(session, ident, len(blob), scenes)
             session.add(StoredMesh(id=ident, data=blob, size=len(blob), vertex_count=vertex_count,
                                    triangle_count=triangle_count))
             try:
@@ -225,7 +226,7 @@ class MeshStore:
         self.remember(ident, vertex_count, triangle_count)
         return True
 
-    def _make_room(self, session: Session, ident: str, size: int, referenced: frozenset[str]) -> None:
+    def _make_room(self, session: Session, ident: str, size: int, scenes: Iterable[Any]) -> None:
         quota = self.quota_bytes
         if quota is None:
             return
@@ -235,6 +236,7 @@ class MeshStore:
         used = int(session.execute(select(func.coalesce(func.sum(StoredMesh.size), 0))).scalar_one())
         if used + size <= quota:
             return
+        referenced = referenced_uploads(session, scenes)  # read only now: it reads every preset's versions
         victims = []
         for victim, victim_size in session.execute(select(StoredMesh.id, StoredMesh.size)
                                                    .order_by(StoredMesh.created, StoredMesh.id)):
@@ -268,7 +270,7 @@ class MeshStore:
                 if blob is not None:
                     library.store_copy(ident, bytes(blob), quota_bytes=self.quota_bytes, keep=wanted)
 
-    def adopt_local(self, referenced: frozenset[str] = frozenset()) -> int:
+    def adopt_local(self) -> int:
         """Save the uploads of this replica's folder that the database lacks (a data folder from before the
         uploads moved into the database); answers how many. Damaged files are left out and said."""
         if not self.upload_dir.is_dir():
@@ -280,7 +282,7 @@ class MeshStore:
             ident = path.stem
             if UPLOAD_ID.fullmatch(ident) and ident not in known:
                 try:
-                    adopted += self.save(ident, referenced)
+                    adopted += self.save(ident)
                 except (AssetError, OSError) as exc:
                     log.warning("upload %s in %s is not adopted: %s", ident, self.upload_dir, exc)
         return adopted

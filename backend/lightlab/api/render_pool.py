@@ -99,16 +99,14 @@ class PrepareJob:
 
 @dataclass(frozen=True)
 class MeshJob:
-    """Parse, check and store an uploaded mesh file: answers (id, vertex_count, triangle_count, created).
-
-    Past `quota_bytes` the oldest stored upload whose id is not in `referenced` is removed first.
-    """
+    """Parse, check and store an uploaded mesh file in the replica's folder: answers (id, vertex_count,
+    triangle_count, created). The folder is a cache of the database's uploads: past `quota_bytes` its
+    oldest files are removed first."""
 
     data: bytes
     file_type: str
     max_triangles: int
     quota_bytes: int | None = None
-    referenced: frozenset[str] = frozenset()
     min_free_bytes: int = 0
 
 
@@ -445,8 +443,7 @@ class _JobRunner:
                 pass  # a damaged store: this upload replaces it
         try:
             stored_id, stored = library.store_upload(job.data, job.file_type, job.max_triangles,
-                                                     quota_bytes=job.quota_bytes, referenced=job.referenced,
-                                                     min_free_bytes=job.min_free_bytes)
+                                                     quota_bytes=job.quota_bytes, min_free_bytes=job.min_free_bytes)
         except MeshTooLargeError as exc:
             raise JobFailedError("mesh_limit", str(exc)) from None
         except UploadQuotaError as exc:

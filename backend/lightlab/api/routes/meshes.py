@@ -11,9 +11,9 @@ from starlette.concurrency import run_in_threadpool
 
 from ...meshes import AssetError
 from ...meshes.assets import FORMATS, UploadQuotaError
-from ..deps import AppState, StateDep
+from ..deps import StateDep
 from ..errors import ApiError, responses
-from ..meshstore import is_mesh_name, referenced_uploads
+from ..meshstore import is_mesh_name
 from ..render_pool import MeshJob, MeshJsonJob
 from ..schemas import MeshData, MeshInfo, ShippedMesh, ShippedMeshes
 from ._multipart import file_field, multipart_body, read_form, read_limited
@@ -53,13 +53,13 @@ async def upload_mesh(request: Request, state: StateDep, response: Response) -> 
         data = await read_limited(upload, "file", settings.max_upload_bytes)
         if not data:
             raise ApiError(400, "file: the file is empty", "file")
-    referenced = await run_in_threadpool(_referenced, state)
     # This replica's folder is a cache of the database's uploads: its worker may make room in it freely.
     ident, vertex_count, triangle_count, _ = await state.jobs.run(
         request, MeshJob(data, suffix, settings.max_upload_triangles, quota_bytes=settings.upload_quota_bytes,
                          min_free_bytes=settings.min_free_disk_bytes), asset_status=400)
     try:
-        created = await run_in_threadpool(state.meshes.save, ident, referenced)
+        lessons = [lesson.scene for lesson in state.lessons.lessons.values()]
+        created = await run_in_threadpool(state.meshes.save, ident, lessons)
     except UploadQuotaError as exc:
         raise ApiError(507, str(exc)) from None
     except FileNotFoundError:  # another upload made room in this replica's cache in between
@@ -69,11 +69,6 @@ async def upload_mesh(request: Request, state: StateDep, response: Response) -> 
     response.status_code = 201 if created else 200
     response.headers["Location"] = f"/api/meshes/{ident}"
     return MeshInfo(id=ident, vertex_count=vertex_count, triangle_count=triangle_count)
-
-
-def _referenced(state: AppState) -> frozenset[str]:
-    with state.sessions() as session:
-        return referenced_uploads(session, (lesson.scene for lesson in state.lessons.lessons.values()))
 
 
 @router.get("", summary="The meshes shipped with the lab", response_model=ShippedMeshes)

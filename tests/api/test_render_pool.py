@@ -172,3 +172,16 @@ def test_image_errors_of_the_pool_become_400_or_422() -> None:
         with pytest.raises(ApiError) as info, pool_errors():
             raise JobFailedError(kind, "some words without the magic phrase", "image")
         assert info.value.status == status
+
+
+def test_the_workers_decoded_meshes_are_bounded_in_bytes() -> None:
+    from lightlab.api.render_pool import RenderJob, WorkerConfig, _JobRunner
+
+    scene = _canonical(small_scene(objects=[{"mesh": {"asset": "teapot"}}]))
+    kept = _JobRunner(WorkerConfig(upload_dir=None))
+    kept.run(RenderJob(scene, "reference"))
+    teapot = kept.library.cached_bytes()
+    assert teapot > 100_000  # the teapot stays decoded for the next job
+    bounded = _JobRunner(WorkerConfig(upload_dir=None, mesh_cache_bytes=teapot - 1))
+    assert bounded.run(RenderJob(scene, "reference")).startswith(b"\x89PNG")
+    assert bounded.library.cached_bytes() == 0  # over the budget: dropped after the job

@@ -265,8 +265,7 @@ class _JobRunner:
     def _bound_meshes(self) -> None:
         """The library's decoded meshes stay under `mesh_cache_bytes`: past it they are all dropped
         (a scene's meshes are loaded again by the next job that needs them)."""
-        cached = getattr(self.library, "_cache", {})
-        if sum(mesh.nbytes for mesh in cached.values()) > self.config.mesh_cache_bytes:
+        if self.library.cached_bytes() > self.config.mesh_cache_bytes:
             self.forget_meshes()
 
     def run(self, job: Job) -> Any:

@@ -215,6 +215,10 @@ class AssetLibrary:
                     found.append((info.st_mtime, entry.name[:-4], info.st_size))
         return found
 
+    def cached_bytes(self) -> int:
+        """The bytes of the meshes this library keeps decoded (what a worker's bound on them counts)."""
+        return sum(mesh.nbytes for mesh in self._cache.values())
+
     def upload_bytes(self) -> int:
         """The bytes the stored uploads take on disk."""
         return sum(size for _, _, size in self._stored())

@@ -90,8 +90,12 @@ def _job_error(exc: JobFailedError, scene_prefix: str, asset_status: int) -> Api
     if exc.kind == "upload_quota":
         return ApiError(507, exc.message)
     if exc.kind == "memory":
-        return ApiError(422, f"{scene_prefix + ': ' if scene_prefix else ''}{exc.message}: try a smaller viewport "
-                             "or fewer triangles", scene_prefix or None, failure="memory")
+        # The reference holds every fragment of a frame at once (BENCHMARKS.md, the cost curve): what
+        # counts is the pixels covered, times how many surfaces cover each.
+        return ApiError(422, f"{scene_prefix + ': ' if scene_prefix else ''}{exc.message}: the frame has too many "
+                             "fragments (pixels covered, times the surfaces over each other); try a smaller viewport, "
+                             "fewer triangles, or fewer surfaces covering the same pixels", scene_prefix or None,
+                        failure="memory")
     if exc.kind == "renderer":
         return ApiError(501, exc.message)
     if exc.kind == "code":

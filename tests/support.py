@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
 from typing import Any
+
+import pytest
 
 
 def small_scene(**fields: Any) -> dict[str, Any]:
@@ -16,3 +19,11 @@ def small_scene(**fields: Any) -> dict[str, Any]:
     }
     scene.update(fields)
     return scene
+
+
+def reported_rows(terminalreporter: pytest.TerminalReporter, key: str) -> list[dict[str, Any]]:
+    """The JSON figures the tests attached to their call reports under `key` (`user_properties`, which
+    reach the terminal under pytest-xdist too), for a `pytest_terminal_summary`."""
+    return [json.loads(value) for reports in terminalreporter.stats.values() for report in reports
+            if getattr(report, "when", "") == "call"
+            for name, value in getattr(report, "user_properties", []) if name == key]

@@ -13,7 +13,6 @@ run, from every xdist worker.
 from __future__ import annotations
 
 import base64
-import json
 import tempfile
 import threading
 import time
@@ -30,6 +29,7 @@ from lightlab.compare import read_png
 from lightlab.crosscheck.browser import CHROMIUM as CHROMIUM_PATH
 from lightlab.crosscheck.browser import CHROMIUM_ARGS
 from lightlab.loopback import free_port
+from support import reported_rows
 
 ROOT = Path(__file__).resolve().parents[2]
 DIST = ROOT / "frontend" / "dist"
@@ -153,12 +153,7 @@ def lab(chromium: Any, server_url: str) -> LabPage:
 
 
 def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
-    rows = []
-    for reports in terminalreporter.stats.values():
-        for report in reports:
-            for key, value in getattr(report, "user_properties", []):
-                if key == FIGURES_KEY and getattr(report, "when", "") == "call":
-                    rows.append(json.loads(value))
+    rows = reported_rows(terminalreporter, FIGURES_KEY)
     if not rows:
         return
     terminalreporter.section("WebGL2 (headless Chromium, SwiftShader) vs reference")

@@ -3,20 +3,15 @@ end of the run, from the reports' `user_properties`, so that they reach the term
 
 from __future__ import annotations
 
-import json
-
 import pytest
+
+from support import reported_rows
 
 FIGURES_KEY = "hostile_figures"
 
 
 def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
-    rows = []
-    for reports in terminalreporter.stats.values():
-        for report in reports:
-            for key, value in getattr(report, "user_properties", []):
-                if key == FIGURES_KEY and getattr(report, "when", "") == "call":
-                    rows.append(json.loads(value))
+    rows = reported_rows(terminalreporter, FIGURES_KEY)
     if not rows:
         return
     terminalreporter.section("hostile corpus")

@@ -35,8 +35,9 @@ from .runner import Result, Run, everyday_work, incidents, judge, run_corpus, se
 
 MiB = 1024 * 1024
 # The server's process tree may grow by at most this much over its idle size while the corpus runs. Measured
-# with tests/hostile/measure.py: see the lead's docs (BENCHMARKS.md) for the figure on this machine.
-MEMORY_BOUND = 400 * MiB
+# with tests/hostile/measure.py (docs/limits.md): +103 to +351 MiB over runs on this machine, the heaviest case
+# (a 900 KB string read as a C program, in a worker) setting it; the bound leaves room for which worker gets it.
+MEMORY_BOUND = 512 * MiB
 POSTGRES_URL = os.environ.get("LIGHTLAB_TEST_POSTGRES_URL")
 
 

@@ -130,6 +130,29 @@ def test_the_built_frontend_is_served(make_client: Client, tmp_path: Path) -> No
     assert "root:" not in escape.text
 
 
+def test_text_files_of_the_frontend_are_sent_gzipped_to_a_browser_that_takes_it(make_client: Client,
+                                                                                tmp_path: Path) -> None:
+    import gzip
+
+    dist = tmp_path / "dist"
+    (dist / "assets").mkdir(parents=True)
+    (dist / "index.html").write_text("<!doctype html><title>Lighting Lab app</title>")
+    script = "console.log('a lit sphere');\n" * 400
+    (dist / "assets" / "app.js").write_text(script)
+    (dist / "assets" / "icon.png").write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(200))
+    client = make_client(frontend_dir=dist)
+    raw = client.get("/assets/app.js", headers={"Accept-Encoding": "identity"})
+    assert "content-encoding" not in raw.headers and raw.text == script
+    packed = client.get("/assets/app.js", headers={"Accept-Encoding": "gzip, deflate"})
+    assert packed.headers["content-encoding"] == "gzip" and packed.headers["vary"] == "Accept-Encoding"
+    assert packed.text == script  # the client unpacks it
+    assert int(packed.headers["content-length"]) == len(gzip.compress(script.encode(), 6, mtime=0))
+    etag = packed.headers["etag"]
+    assert etag == "W/" + raw.headers["etag"]
+    assert client.get("/assets/app.js", headers={"Accept-Encoding": "gzip", "If-None-Match": etag}).status_code == 304
+    assert "content-encoding" not in client.get("/assets/icon.png", headers={"Accept-Encoding": "gzip"}).headers
+
+
 def test_openapi_documents_every_route_and_its_errors(client: TestClient) -> None:
     doc = client.get("/openapi.json").json()
     schemas = doc["components"]["schemas"]

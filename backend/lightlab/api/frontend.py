@@ -8,14 +8,22 @@ so that a wrong method on an API path is a 405.
 
 from __future__ import annotations
 
+import gzip
 import os
 from pathlib import Path
 
 from fastapi import FastAPI
+from starlette.datastructures import Headers
 from starlette.exceptions import HTTPException
-from starlette.responses import HTMLResponse, Response
-from starlette.staticfiles import StaticFiles
+from starlette.responses import FileResponse, HTMLResponse, Response
+from starlette.staticfiles import PathLike, StaticFiles
 from starlette.types import Scope
+
+from .meshstore import ByteLRU
+
+# Text files are sent gzip-compressed to a browser that takes it (the script is 279 KB, 92 KB gzipped: a
+# school's network feels the difference); images and the like are sent as they are.
+COMPRESSED_SUFFIXES = (".js", ".css", ".html", ".svg", ".json", ".map", ".txt")
 
 NOT_BUILT = """<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>Lighting Lab</title>
@@ -34,9 +42,30 @@ class FrontendFiles(StaticFiles):
     def __init__(self, directory: Path) -> None:
         super().__init__(directory=directory, html=True, check_dir=False)
         self.root = directory
+        self.compressed = ByteLRU(16 * 1024 * 1024)  # by path, size and time: a new build is compressed anew
 
     async def check_config(self) -> None:
         """The folder may not exist yet: that is answered per request."""
+
+    def file_response(self, full_path: PathLike, stat_result: os.stat_result, scope: Scope,
+                      status_code: int = 200) -> Response:
+        """Starlette's answer (with its 304 for a matching If-None-Match), gzip-compressed for a text file when
+        the request accepts it. Its ETag becomes weak (W/): the bytes differ, the file is the same."""
+        response = super().file_response(full_path, stat_result, scope, status_code)
+        accepts = "gzip" in Headers(scope=scope).get("accept-encoding", "").lower()
+        if not (isinstance(response, FileResponse) and scope["method"] == "GET" and accepts
+                and str(full_path).endswith(COMPRESSED_SUFFIXES)):
+            return response
+        key = f"{full_path}:{stat_result.st_size}:{stat_result.st_mtime_ns}"
+        body = self.compressed.get(key)
+        if body is None:
+            with open(full_path, "rb") as f:
+                body = gzip.compress(f.read(), compresslevel=6, mtime=0)
+            self.compressed.put(key, body)
+        headers = {k: v for k, v in response.headers.items() if k.lower() not in ("content-length", "etag")}
+        headers["etag"] = "W/" + response.headers["etag"]
+        headers.update({"content-encoding": "gzip", "vary": "Accept-Encoding"})
+        return Response(body, status_code=status_code, headers=headers)
 
     async def get_response(self, path: str, scope: Scope) -> Response:
         # The request's own path, not `path` (normalized: "/api/meshes/../../x" would be "x"); a path with a

@@ -11,6 +11,7 @@
  * and the student's view never asks for it.
  */
 import type { FilledScene } from '../scene';
+import { dialogViews } from './dialog-views';
 import { button, getAt, glCode, h } from './dom';
 import {
   differingPaths, exerciseLink, ExerciseApi, FORMAT_RULE, hintsOf, isUnlocked, parameterPaths, parsePath, parseTolerance,
@@ -69,18 +70,7 @@ export function exerciseAuthor(page: AuthorPage, api = new ExerciseApi(),
     document.getElementById('instructor')?.focus();
   });
 
-  function show(title: string, view: string, children: (Node | null)[], focus?: HTMLElement | null): void {
-    heading.textContent = title;
-    body.dataset.view = view;
-    body.replaceChildren(...children.filter((c): c is Node => c !== null));
-    (focus ?? heading).focus();
-  }
-
-  const errorLine = (): HTMLParagraphElement => h('p', { class: 'error instructor-error', role: 'alert', hidden: true });
-  function fail(line: HTMLElement, text: string): void {
-    line.textContent = text;
-    line.hidden = false;
-  }
+  const { show, errorLine, fail } = dialogViews(heading, body);
 
   function credentials(line: HTMLElement): Credentials | null {
     const who = store.get();

@@ -9,6 +9,7 @@
  * confirmation); Escape closes it and the focus goes back to the button.
  */
 import { parseScene } from '../scene';
+import { dialogViews } from './dialog-views';
 import { button, h } from './dom';
 import {
   actionWords, authorName, CredentialStore, DESCRIPTION_MAX, editRefusal, formatTime, formatValue, InstructorApi,
@@ -66,19 +67,7 @@ export function instructorMode(opener: HTMLButtonElement, page: InstructorPage, 
   }
   showOpener();
 
-  /** Show one view: its title, its content; the focus on `focus` (else the title). */
-  function show(title: string, view: string, children: (Node | null)[], focus?: HTMLElement | null): void {
-    heading.textContent = title;
-    body.dataset.view = view;
-    body.replaceChildren(...children.filter((c): c is Node => c !== null));
-    (focus ?? heading).focus();
-  }
-
-  const errorLine = (): HTMLParagraphElement => h('p', { class: 'error instructor-error', role: 'alert', hidden: true });
-  function fail(line: HTMLElement, text: string, ...extra: Node[]): void {
-    line.replaceChildren(text, ...extra);
-    line.hidden = false;
-  }
+  const { show, errorLine, fail } = dialogViews(heading, body);
 
   /** A refused write: the service's message, and a way to sign in again when the token is the trouble. */
   function writeFailed(line: HTMLElement, what: string, err: unknown): void {

@@ -36,6 +36,7 @@ import time
 import types
 import urllib.error
 import urllib.request
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -84,6 +85,19 @@ def _stop_group(process: subprocess.Popen[bytes] | None, grace_s: float = 20.0) 
 
 
 # --------------------------------------------------------------------------- the load balancer's configuration
+
+
+def _wait_for(ready: Callable[[], bool], process: subprocess.Popen[bytes], log_path: Path, timeout_s: float,
+              what: str, step_s: float) -> None:
+    """Until `ready()`; a TopologyError showing the log's end when `process` exits first or time runs out."""
+    deadline = time.monotonic() + timeout_s
+    while not ready():
+        if process.poll() is not None:
+            raise TopologyError(f"{what} exited with {process.returncode}; its log {log_path}:\n{_tail(log_path)}")
+        if time.monotonic() > deadline:
+            raise TopologyError(f"{what} did not answer /api/health within {timeout_s:g} s; its log "
+                                f"{log_path}:\n{_tail(log_path)}")
+        time.sleep(step_s)
 
 
 def _replace_once(text: str, pattern: str, replacement: str, what: str) -> str:
@@ -223,16 +237,9 @@ class Topology:
                                                env=self.replica_env(), cwd=self.workdir, start_new_session=True)
 
     def _wait_until_answers(self, replica: Replica, timeout_s: float = START_TIMEOUT_S) -> None:
-        deadline = time.monotonic() + timeout_s
-        while not _answers(replica.url):
-            assert replica.process is not None
-            if replica.process.poll() is not None:
-                raise TopologyError(f"replica {replica.name} ({replica.url}) exited with {replica.process.returncode}; "
-                                    f"its log {replica.log_path}:\n{_tail(replica.log_path)}")
-            if time.monotonic() > deadline:
-                raise TopologyError(f"replica {replica.name} did not answer {replica.url}/api/health within "
-                                    f"{timeout_s:g} s; its log {replica.log_path}:\n{_tail(replica.log_path)}")
-            time.sleep(0.1)
+        assert replica.process is not None
+        _wait_for(lambda: _answers(replica.url), replica.process, replica.log_path, timeout_s,
+                  f"replica {replica.name} ({replica.url})", 0.1)
 
     def _start_balancer(self) -> None:
         self.lb_port = self.lb_port or free_port()
@@ -248,15 +255,8 @@ class Topology:
                                                stdout=log, stderr=subprocess.STDOUT, cwd=self.workdir,
                                                start_new_session=True)
         self.lb_pid_path.write_text(f"{self.lb_process.pid}\n")  # haproxy -p writes none in the foreground
-        deadline = time.monotonic() + 30
-        while not (self.admin_socket.exists() and _answers(self.url)):
-            if self.lb_process.poll() is not None:
-                raise TopologyError(f"haproxy exited with {self.lb_process.returncode} on {self.lb_config}; "
-                                    f"its log {self.lb_log_path}:\n{_tail(self.lb_log_path)}")
-            if time.monotonic() > deadline:
-                raise TopologyError(f"haproxy did not answer {self.url}/api/health within 30 s; its log "
-                                    f"{self.lb_log_path}:\n{_tail(self.lb_log_path)}")
-            time.sleep(0.05)
+        _wait_for(lambda: self.admin_socket.exists() and _answers(self.url), self.lb_process, self.lb_log_path, 30,
+                  f"haproxy ({self.url}, on {self.lb_config})", 0.05)
         self.wait_until_in_service()
 
     def stop(self) -> None:

@@ -39,6 +39,7 @@ from lightlab.renderers.reference import eye_normals, render
 from lightlab.scene import Scene, parse_scene
 from lightlab.scene.model import ColorMaterial, LightModel, Material
 from lightlab.transforms import rescale_factor, rotate, translate, view_matrix
+from lightlab.transforms32 import cos_cutoff32
 
 F64 = NDArray[np.float64]
 SIN60 = math.sqrt(3.0) / 2.0  # = cos 30
@@ -463,14 +464,25 @@ def test_spot_effect_direct() -> None:
 
 
 def test_spot_exactly_at_cutoff_is_zero() -> None:
-    # cutoff 60: cos 60 = 0.5 (exactly 0.5 in float32). L = (0, -sin60, 0.5): t = 0.5 exactly.
-    # Mesa's strict test (t > cos cutoff) gives 0 there (documented in spot_effect).
+    # Mesa's test is strict (cos cutoff < t) against its float32 cos cutoff (cosf): a vertex with t
+    # equal to that value is outside. For 45 degrees the value is 0.70710677 (float32 of cos 45).
+    cos45 = float(np.float32(0.70710677))
+    L = pts((0.0, -math.sqrt(1 - cos45**2), cos45))
+    assert float(np.dot(-L[0], [0.0, 0.0, -1.0])) == cos45
+    assert spot_effect(eye_light(cutoff=45.0), L)[0] == 0.0
+    # just inside: t = cos45 + 1e-6 -> t^0 = 1
+    L_in = pts(unit(0.0, -math.sqrt(1 - (cos45 + 1e-6) ** 2), cos45 + 1e-6))
+    assert spot_effect(eye_light(cutoff=45.0), L_in)[0] == 1.0
+
+
+def test_mesa_cos_60_is_below_one_half() -> None:
+    # cosf(60 degrees as a float) is 0.49999997, not 0.5, so t = 0.5 exactly is inside the cone in
+    # Mesa, and in the reference
+    assert float(cos_cutoff32(60.0)) == float(np.float32(0.49999997))
     L = pts((0.0, -SIN60, 0.5))
     assert float(np.dot(-L[0], [0.0, 0.0, -1.0])) == 0.5
-    assert spot_effect(eye_light(cutoff=60.0), L)[0] == 0.0
-    # just inside: t = 0.5 + 1e-6 -> t^0 = 1
-    L_in = pts(unit(0.0, -math.sqrt(1 - (0.5 + 1e-6) ** 2), 0.5 + 1e-6))
-    assert spot_effect(eye_light(cutoff=60.0), L_in)[0] == 1.0
+    assert spot_effect(eye_light(cutoff=60.0), L)[0] == 1.0
+    assert float(cos_cutoff32(90.0)) == 0.0  # cosf(pi/2) is -4.4e-8, which Mesa stores as 0
 
 
 def test_spot_cutoff_zero_lights_nothing() -> None:

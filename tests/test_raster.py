@@ -14,16 +14,10 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from lightlab.raster.clipping import clip_near_far
-from lightlab.raster.rasterize import (
-    SUBPIXEL,
-    barycentrics,
-    cover,
-    perspective_weights,
-    signed_area,
-    snap,
-    to_window,
-)
+from lightlab.raster.clipping import ClippedTriangles, clip_triangles
+from lightlab.raster.depth import DEPTH_MAX
+from lightlab.raster.rasterize import SUBPIXEL, barycentric_planes, cover, perspective_weights, signed_area
+from lightlab.raster.viewport import snap_down, to_window32
 from lightlab.renderers.reference import render
 from lightlab.renderers.result import RenderResult
 from lightlab.scene import Scene, parse_scene
@@ -35,6 +29,11 @@ BLUE = [0.0, 0.0, 1.0, 1.0]
 
 
 # ---------------------------------------------------------------- helpers
+
+
+def snap(xy: NDArray[np.float64]) -> NDArray[np.int64]:
+    """Y-up window x, y to llvmpipe's fixed point (1/256 pixel, ties to even), the frame of `cover`."""
+    return np.rint(np.asarray(xy) * SUBPIXEL).astype(np.int64)
 
 
 def coverage(tris: list[Tri], width: int, height: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
@@ -301,52 +300,62 @@ def test_signed_area_is_positive_counter_clockwise() -> None:
     np.testing.assert_array_equal(signed_area(fixed), [256 * 256, -256 * 256])
 
 
-def test_to_window_viewport_transform() -> None:
-    # clip (x, y, z, w) = (0.5, -0.5, 0, 2) -> ndc (0.25, -0.25, 0) -> window
-    # x = 1.25 * 8 / 2 = 5, y = 0.75 * 4 / 2 = 1.5, z = 0.5
-    win = to_window(np.array([[[0.5, -0.5, 0.0, 2.0], [-1, -1, -1, 1], [1, 1, 1, 1]]], dtype=np.float64), 8, 4)
-    np.testing.assert_allclose(win.xyz[0], np.array([[5, 1.5, 0.5], [0, 0, 0], [8, 4, 1]]))
-    np.testing.assert_allclose(win.w[0], [2, 1, 1])
+def test_window_coordinates_point_down_and_snap_into_the_y_up_frame() -> None:
+    # clip (x, y, z, w) = (0.5, -0.5, 0, 2) -> ndc (0.25, -0.25, 0) -> window x = 1.25 * 8 / 2 = 5,
+    # y down = (1 + 0.25) * 4 / 2 = 2.5 (y up 1.5), z = 0.5
+    clip = np.array([[0.5, -0.5, 0.0, 2.0], [-1, -1, -1, 1], [1, 1, 1, 1]], dtype=np.float32)
+    win = to_window32(clip, 8, 4)
+    np.testing.assert_array_equal(win.down, np.array([[5, 2.5, 0.5], [0, 4, 0], [8, 0, 1]], dtype=np.float32))
+    np.testing.assert_array_equal(win.w, [2, 1, 1])
+    # snapped in the y-up frame: the same as rint(y_up * 256), here exactly
+    np.testing.assert_array_equal(snap_down(win.down, 4), [[1280, 384], [0, 0], [2048, 1024]])
 
 
-def test_barycentrics_and_perspective_weights() -> None:
+def test_perspective_weights_at_pixel_centers() -> None:
     xy = np.array([[[0.0, 0.0], [4.0, 0.0], [0.0, 4.0]]])
     frags = cover(snap(xy), 4, 4)
-    bary = barycentrics(xy, frags)
-    np.testing.assert_allclose(bary.sum(axis=1), 1.0)
+    planes = barycentric_planes(xy)
+    bary = perspective_weights(planes, np.ones((1, 3)), frags.triangle, frags.x, frags.y)
+    np.testing.assert_allclose(bary.sum(axis=0), 1.0)
     k = int(np.nonzero((frags.x == 0) & (frags.y == 0))[0][0])
     # center (0.5, 0.5): weights (1 - 0.125 - 0.125, 0.125, 0.125)
-    np.testing.assert_allclose(bary[k], [0.75, 0.125, 0.125])
+    np.testing.assert_allclose(bary[:, k], [0.75, 0.125, 0.125])
     # perspective: q_i = b_i / w_i normalized: w = (1, 2, 2) -> (0.75, 0.0625, 0.0625) / 0.875
-    mu = perspective_weights(bary[k:k + 1], np.array([[1.0, 2.0, 2.0]]))
-    np.testing.assert_allclose(mu[0], np.array([0.75, 0.0625, 0.0625]) / 0.875)
+    mu = perspective_weights(planes, np.array([[1.0, 2.0, 2.0]]), frags.triangle, frags.x, frags.y)
+    np.testing.assert_allclose(mu[:, k], np.array([0.75, 0.0625, 0.0625]) / 0.875)
 
 
 # ---------------------------------------------------------------- clipping
 
 
-def check_clipped(original: NDArray[np.float64], out_clip: NDArray[np.float64], weights: NDArray[np.float64],
-                  source: NDArray[np.int64]) -> None:
-    """Clipped vertices are exactly their weights over the source triangle's vertices, weights
-    sum to 1, and every vertex is inside -w <= z <= w."""
-    np.testing.assert_allclose(np.einsum("tik,tkc->tic", weights, original[source]), out_clip, atol=1e-12)
-    np.testing.assert_allclose(weights.sum(axis=2), 1.0, atol=1e-12)
-    assert np.all(out_clip[..., 2] + out_clip[..., 3] >= -1e-12)
-    assert np.all(out_clip[..., 3] - out_clip[..., 2] >= -1e-12)
+def clip(tris: NDArray[np.float64], width: int = 8, height: int = 8) -> ClippedTriangles:
+    """Clip triangles given by their corners' clip positions (t, 3, 4), as the renderer does."""
+    clip32 = tris.astype(np.float32)
+    return clip_triangles(clip32, to_window32(clip32, width, height).down, width, height)
 
 
-def vertex_set(clip: NDArray[np.float64]) -> set[tuple[float, ...]]:
-    return {tuple(np.round(v, 9).tolist()) for v in clip.reshape(-1, 4)}
+def check_clipped(original: NDArray[np.float64], out: ClippedTriangles) -> None:
+    """Clipped vertices are their weights over the source triangle's vertices (to float32's
+    precision), weights sum to 1, and every vertex is inside the view volume."""
+    np.testing.assert_allclose(np.einsum("tik,tkc->tic", out.weights, original[out.source]), out.clip, atol=1e-6)
+    np.testing.assert_allclose(out.weights.sum(axis=2), 1.0, atol=1e-6)
+    x, y, z, w = (out.clip[..., k] for k in range(4))
+    for distance in (w - x, w + x, w - y, w + y, w + z, w - z):
+        assert np.all(distance >= -1e-6)
+
+
+def vertex_set(clip: NDArray[np.floating]) -> set[tuple[float, ...]]:
+    return {tuple(np.round(v.astype(np.float64), 6).tolist()) for v in clip.reshape(-1, 4)}
 
 
 def test_clip_near_one_vertex_outside_gives_two_triangles() -> None:
     # v0 = (0,0,-2,1) has z + w = -1 < 0; v1, v2 have z + w = 1. The cuts are halfway:
     # v0 -> v1: t = -1 / (-1 - 1) = 0.5 -> (0.5, 0, -1, 1); v0 -> v2: (0, 0.5, -1, 1)
     tri = np.array([[[0, 0, -2, 1], [1, 0, 0, 1], [0, 1, 0, 1]]], dtype=np.float64)
-    out = clip_near_far(tri)
+    out = clip(tri)
     assert len(out.clip) == 2
     np.testing.assert_array_equal(out.source, [0, 0])
-    check_clipped(tri, out.clip, out.weights, out.source)
+    check_clipped(tri, out)
     assert vertex_set(out.clip) == {(0.5, 0, -1, 1), (1, 0, 0, 1), (0, 1, 0, 1), (0, 0.5, -1, 1)}
     # the pieces keep the triangle's winding (same sign of area in x, y after the divide)
     xy = out.clip[..., :2] / out.clip[..., 3:]
@@ -358,23 +367,32 @@ def test_clip_near_one_vertex_outside_gives_two_triangles() -> None:
 def test_clip_near_two_vertices_outside_gives_one_triangle() -> None:
     # v1, v2 have z + w = -2: cut at t = 1/3 from v0: (1/3, 0, -1, 1) and (0, 1/3, -1, 1)
     tri = np.array([[[0, 0, 0, 1], [1, 0, -3, 1], [0, 1, -3, 1]]], dtype=np.float64)
-    out = clip_near_far(tri)
+    out = clip(tri)
     assert len(out.clip) == 1
-    check_clipped(tri, out.clip, out.weights, out.source)
-    np.testing.assert_allclose(out.clip[0], np.array([[0, 0, 0, 1], [1 / 3, 0, -1, 1], [0, 1 / 3, -1, 1]]), atol=1e-12)
-    np.testing.assert_allclose(out.weights[0], np.array([[1, 0, 0], [2 / 3, 1 / 3, 0], [2 / 3, 0, 1 / 3]]),
-                               atol=1e-12)
+    check_clipped(tri, out)
+    assert vertex_set(out.clip) == vertex_set(np.array([[0, 0, 0, 1], [1 / 3, 0, -1, 1], [0, 1 / 3, -1, 1]]))
 
 
 def test_clip_far_plane() -> None:
     # v0 = (0,0,3,1): w - z = -2, v1 and v2: w - z = 1. From v1 toward v0 the cut is at
     # t = 1 / (1 + 2) = 1/3: v1 + (v0 - v1)/3 = (2/3, 0, 1, 1); from v2: (0, 2/3, 1, 1)
     tri = np.array([[[0, 0, 3, 1], [1, 0, 0, 1], [0, 1, 0, 1]]], dtype=np.float64)
-    out = clip_near_far(tri)
+    out = clip(tri)
     assert len(out.clip) == 2
-    check_clipped(tri, out.clip, out.weights, out.source)
+    check_clipped(tri, out)
     expected = np.array([(2 / 3, 0, 1, 1), (1, 0, 0, 1), (0, 1, 0, 1), (0, 2 / 3, 1, 1)])
     assert vertex_set(out.clip) == vertex_set(expected)
+
+
+def test_clip_against_the_viewport_sides_as_mesa_does() -> None:
+    # Mesa's draw module cuts x and y too: a triangle reaching x = 3w is cut at x = w, and the
+    # pixels it covers are those of the part inside
+    tri = np.array([[[0, 0, 0, 1], [3, 0, 0, 1], [0, 0.5, 0, 1]]], dtype=np.float64)
+    out = clip(tri)
+    check_clipped(tri, out)
+    assert np.all(out.clip[..., 0] <= 1.0)
+    assert vertex_set(out.clip) == vertex_set(np.array([(0, 0, 0, 1), (1, 0, 0, 1), (1, 1 / 3, 0, 1),
+                                                        (0, 0.5, 0, 1)]))
 
 
 def test_clip_both_planes_and_draw_order() -> None:
@@ -385,8 +403,8 @@ def test_clip_both_planes_and_draw_order() -> None:
         [[0, 0, 5, 1], [1, 0, 5, 1], [0, 1, 5, 1]],  # entirely beyond far: dropped
         [[0, 0, -2, 1], [1, 0, 0, 1], [0, 1, 0, 1]],  # crosses near
     ], dtype=np.float64)
-    out = clip_near_far(tris)
-    check_clipped(tris, out.clip, out.weights, out.source)
+    out = clip(tris)
+    check_clipped(tris, out)
     assert out.source.tolist() == sorted(out.source.tolist())  # still in draw order
     assert set(out.source.tolist()) == {0, 1, 4}
     k = out.source.tolist().index(0)
@@ -398,7 +416,7 @@ def test_clip_both_planes_and_draw_order() -> None:
 
 def test_clip_nothing_to_clip_is_identity() -> None:
     tris = np.array([[[0, 0, 0, 1], [1, 0, 0.5, 1], [0, 1, -0.5, 1]]], dtype=np.float64)
-    out = clip_near_far(tris)
+    out = clip(tris)
     np.testing.assert_array_equal(out.clip, tris)
     np.testing.assert_array_equal(out.weights, [np.eye(3)])
 
@@ -564,9 +582,13 @@ def test_perspective_correct_interpolation() -> None:
 def test_depth_is_interpolated_linearly_in_window_space() -> None:
     # same floor: window z at row 1 from the projection of z = -1.6 (near 0.5, far 10):
     # z_ndc = (f + n)/(f - n) + 2fn/((f - n) z) = 10.5/9.5 + 10/(9.5 * -1.6) -> z_w = (z_ndc + 1)/2
+    # The buffer holds 24 bits of what float32 arithmetic computes (a float32 ulp here is 6e-8, a step
+    # of the buffer 6e-8 too): within a few steps of the exact value, and all four pixels alike.
     result = render(floor_scene(8, far=10.0, z_far_edge=-4.0))
     z_ndc = 10.5 / 9.5 + 10.0 / (9.5 * -1.6)
-    np.testing.assert_allclose(result.depth[6], (z_ndc + 1) / 2, atol=1e-9)
+    np.testing.assert_allclose(result.depth[6], (z_ndc + 1) / 2, atol=4 / DEPTH_MAX)
+    stored = result.depth * DEPTH_MAX
+    assert np.all(np.abs(stored - np.rint(stored)) < 1e-6)  # stored values, 0 .. 2^24 - 1
 
 
 # ---------------------------------------------------------------- depth test

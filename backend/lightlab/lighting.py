@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 
 from .scene.model import ColorMaterial, LightModel, Material, Scene
 from .transforms import Mat4, light_frame_matrix
+from .transforms32 import cos_cutoff32, dot3_32, light_direction32, light_position32, light_spot_direction32
 
 F64 = NDArray[np.float64]
 
@@ -35,12 +36,30 @@ ALL_TERMS: frozenset[Term] = frozenset(TERMS)
 
 
 @dataclass(frozen=True)
+class SpotCone32:
+    """A spot light as Mesa's vertex program holds it, in float32 (`transforms32`), for deciding which
+    vertices lie inside its cone exactly as Mesa does.
+
+    position   : (3,) float32 STATE_LIGHT_POSITION's xyz (w divided out), or for a directional light
+                 STATE_LIGHT_POSITION_NORMALIZED's (the unit vector toward it)
+    direction  : (3,) float32 STATE_LIGHT_SPOT_DIR_NORMALIZED's xyz
+    cos_cutoff : float32 its w, _CosCutoff
+    """
+
+    position: NDArray[np.float32]
+    direction: NDArray[np.float32]
+    cos_cutoff: np.float32
+
+
+@dataclass(frozen=True)
 class EyeLight:
     """One enabled GL_LIGHTi, with position and spot direction already in eye coordinates.
 
     position       : (4,) float64, M @ position at glLight time; w = 0 for a directional light
     spot_direction : (3,) float64, unit(upper 3x3 of M @ spot_direction)
     ambient, diffuse, specular : (4,) float64, a_cl, d_cl, s_cl
+    cone32         : the same light in Mesa's float32, for its spot cone (None: the cone is decided
+                     in float64 against Mesa's float32 cos cutoff)
     """
 
     position: F64
@@ -53,6 +72,7 @@ class EyeLight:
     quadratic_attenuation: float
     spot_cutoff: float
     spot_exponent: float
+    cone32: SpotCone32 | None = None
 
     @property
     def is_directional(self) -> bool:
@@ -69,6 +89,9 @@ def place_lights(scene: Scene, view: Mat4, lights: Collection[int] | None = None
         assert light.diffuse is not None and light.specular is not None  # filled in by the scene model
         m = light_frame_matrix(light, view)
         direction = m[:3, :3] @ np.asarray(light.spot_direction, dtype=np.float64)
+        directional = light.position[3] == 0
+        cone32 = SpotCone32(light_direction32(scene, light) if directional else light_position32(scene, light)[:3],
+                            light_spot_direction32(scene, light), cos_cutoff32(light.spot_cutoff))
         placed.append(
             EyeLight(
                 position=m @ np.asarray(light.position, dtype=np.float64),
@@ -81,6 +104,7 @@ def place_lights(scene: Scene, view: Mat4, lights: Collection[int] | None = None
                 quadratic_attenuation=light.quadratic_attenuation,
                 spot_cutoff=light.spot_cutoff,
                 spot_exponent=light.spot_exponent,
+                cone32=cone32,
             )
         )
     return placed
@@ -157,19 +181,39 @@ def attenuation(light: EyeLight, d: F64 | None, n_points: int) -> F64:
     return 1.0 / (light.constant_attenuation + light.linear_attenuation * d + light.quadratic_attenuation * d * d)
 
 
-def spot_effect(light: EyeLight, L: F64) -> F64:
-    """spot = 1 for cutoff 180; else t = dot(-L, spot_direction): 0 where t <= cos(cutoff), else
+def spot_effect(light: EyeLight, L: F64, eye32: NDArray[np.float32] | None = None) -> F64:
+    """spot = 1 for cutoff 180; else t = dot(-L, spot_direction): 0 outside the cone, else
     t^exponent. Directional lights have a spot effect too. (n,)
 
-    At t == cos(cutoff) exactly the spec says t^exponent but Mesa gives 0 (its SLT test is strict,
-    against cos(cutoff) rounded to float32); we follow Mesa, so cutoff 0 lights nothing.
+    Inside means cos(cutoff) < t, strictly, with Mesa's float32 cos(cutoff) (the C library's cosf: for
+    60 degrees 0.49999997, not 0.5), so a vertex exactly on the cone is outside and cutoff 0 lights
+    nothing (the spec's "0 where t < cos(cutoff)" would light it; Mesa's SLT does not). Given
+    `eye32`, the vertices' eye positions (n, 3) float32 as Mesa's vertex program computes them, t is
+    computed for the decision as that program does (`spot_cosine32`): on a cone that round numbers
+    put vertices exactly on, float32 and float64 fall on different sides. t^exponent itself is the
+    float64 value.
     """
     if light.spot_cutoff == 180:
         return np.ones(len(L))
     t = dot(-L, light.spot_direction)
-    cos_cutoff = float(np.float32(np.cos(np.radians(light.spot_cutoff))))
-    inside = t > cos_cutoff
+    if eye32 is not None and light.cone32 is not None:
+        inside = light.cone32.cos_cutoff < spot_cosine32(light.cone32, light.is_directional, eye32)
+    else:
+        inside = t > cos_cutoff32(light.spot_cutoff)
     return np.where(inside, np.power(np.maximum(t, 0.0), light.spot_exponent), 0.0)
+
+
+def spot_cosine32(cone: SpotCone32, directional: bool, eye32: NDArray[np.float32]) -> NDArray[np.float32]:
+    """t = DP3(-VPpli, spot direction) at vertices `eye32` (n, 3) float32, as ffvertex_prog.c's
+    calculate_light_attenuation computes it on llvmpipe (measured bit for bit): VPpli = Ppli - V, then
+    VPpli * (1 / sqrtf(DP3(VPpli, VPpli))), every operation rounded to float32, none fused; a
+    directional light's VPpli is its normalized position, the same at every vertex. (n,) float32."""
+    if directional:
+        return np.broadcast_to(dot3_32(-cone.position, cone.direction), (len(eye32),))
+    to_light = cone.position - eye32
+    with np.errstate(divide="ignore", invalid="ignore"):  # a vertex at the light: NaN, outside, as in Mesa
+        to_light *= (np.float32(1) / np.sqrt(dot3_32(to_light, to_light)))[:, None]
+    return dot3_32(-to_light, cone.direction)
 
 
 def half_vector(L: F64, P: F64, local_viewer: bool) -> F64:
@@ -220,11 +264,14 @@ def light_points(
     lights: list[EyeLight],
     light_model: LightModel,
     terms: Collection[Term] = ALL_TERMS,
+    eye32: NDArray[np.float32] | None = None,
 ) -> tuple[F64, F64]:
     """The lit color of n points, each channel clamped to [0, 1].
 
     P : (n, 3) float64 eye positions; n : (n, 3) float64 eye normals (as the normalize mode left them)
     terms : the parts of the equation summed (all of them for the image; see the module docstring)
+    eye32 : (n, 3) float32 the same positions as Mesa's vertex program computes them, for the spot
+            cones (see `spot_effect`); None where the points are not vertices (per-fragment lighting)
     Returns (primary (n, 4), secondary (n, 3)): with `separate_specular_color` the specular sum
     is the secondary color; otherwise it is in the primary color and the secondary is 0.
     """
@@ -234,7 +281,7 @@ def light_points(
     secondary = np.zeros((count, 3))
     for light in lights:
         L, d = vertex_to_light(light, P)
-        att_spot = attenuation(light, d, count) * spot_effect(light, L)
+        att_spot = attenuation(light, d, count) * spot_effect(light, L, eye32)
         h = half_vector(L, P, light_model.local_viewer)
         n_dot_L = dot(n, L)
         n_dot_h = dot(n, h)

@@ -100,6 +100,16 @@ def projection_matrix(scene: Scene) -> Mat4:
     return perspective(cam.fovy, scene.viewport.width / scene.viewport.height, cam.near, cam.far)
 
 
+def frustum_bounds(scene: Scene) -> tuple[float, float, float, float, float, float]:
+    """gluPerspective(fovy, width / height, near, far) as the glFrustum(left, right, bottom, top, near,
+    far) it issues, with GLU's own arithmetic (double)."""
+    cam = scene.camera
+    assert isinstance(cam, PerspectiveCamera)
+    top = cam.near * math.tan(math.radians(cam.fovy) / 2.0)
+    right = top * scene.viewport.width / scene.viewport.height
+    return -right, right, -top, top, cam.near, cam.far
+
+
 def view_matrix(scene: Scene) -> Mat4:
     cam = scene.camera
     return look_at(cam.eye, cam.center, cam.up)

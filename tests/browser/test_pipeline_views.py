@@ -22,7 +22,7 @@ from lightlab.meshes import build_mesh
 from lightlab.renderers.reference import render, vertex_stage
 from lightlab.renderers.result import to_8bit
 from lightlab.scene import parse_scene
-from lightlab.transforms import compose, projection_matrix, view_matrix
+from lightlab.transforms import compose, view_matrix
 
 from .conftest import LabPage
 from .controls import scene, select_light, type_number, wait_for
@@ -107,8 +107,8 @@ def probe_numbers(lab: LabPage) -> dict[str, Any]:
 def reference_vertex_color(data: dict[str, Any], k: int, vertex: int) -> NDArray[np.uint8]:
     """The reference's 8-bit color of one vertex (front side): primary + secondary, clamped."""
     s = parse_scene(data)
-    view, projection = view_matrix(s), projection_matrix(s)
-    lit = vertex_stage(s, k, build_mesh(s.objects[k].mesh), view, projection, place_lights(s, view))
+    view = view_matrix(s)
+    lit = vertex_stage(s, k, build_mesh(s.objects[k].mesh), view, place_lights(s, view))
     primary, secondary = lit.front
     color = np.clip(primary[vertex, :3] + secondary[vertex], 0.0, 1.0)
     return to_8bit(color)

@@ -1,7 +1,9 @@
-"""Coverage: which pixel centers each triangle covers, under the fill rule llvmpipe uses.
+"""Coverage: which pixel centers each triangle covers, under the fill rule llvmpipe uses; and the
+perspective-correct weights that interpolate the vertices' values at the covered pixels.
 
-Window coordinates are snapped to 1/256 pixel (round half to even) as llvmpipe's fixed-point
-setup does; coverage is decided with exact int64 edge functions at pixel centers (x + 0.5, y + 0.5).
+The triangles arrive snapped to 1/256 pixel (`viewport.snap_down`, llvmpipe's fixed point), in y-up
+window coordinates; coverage is decided with exact int64 edge functions at pixel centers
+(x + 0.5, y + 0.5).
 A center exactly on an edge belongs to the triangle for which that edge is a *left* edge (the
 interior on its +x side) or a *bottom* edge (horizontal, interior above it in y-up window
 coordinates). That is what Mesa's llvmpipe does (measured); the spec says "top-left rule",
@@ -10,11 +12,13 @@ the image, whose row 0 is the top, the owned edges are the left and the bottom o
 
 Each triangle is walked row by row over its pixel bounding box: on a row, each edge function is
 linear in x, so solving it exactly in integers gives the covered span [left, right] of the row
-without testing every candidate pixel.
+without testing every candidate pixel. The rows and the fragments are produced in bounded chunks,
+so memory does not grow with the scene's overdraw.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,34 +26,6 @@ from numpy.typing import NDArray
 
 SUBPIXEL = 256  # llvmpipe's FIXED_ONE: 8 bits of subpixel precision
 _HALF = SUBPIXEL // 2
-
-
-@dataclass(frozen=True)
-class Window:
-    """Triangles in window coordinates (y up, pixel centers at half-integers).
-
-    xyz : (t, 3, 3) float64 x_w, y_w, z_w per vertex
-    w   : (t, 3) float64 clip-space w per vertex (for perspective-correct interpolation)
-    """
-
-    xyz: NDArray[np.float64]
-    w: NDArray[np.float64]
-
-
-def to_window(clip: NDArray[np.float64], width: int, height: int) -> Window:
-    """Perspective divide and viewport transform of clip positions `(t, 3, 4) float64`."""
-    w = clip[..., 3]
-    ndc = clip[..., :3] / w[..., None]
-    xyz = np.empty_like(ndc)
-    xyz[..., 0] = (ndc[..., 0] + 1.0) * (width / 2.0)
-    xyz[..., 1] = (ndc[..., 1] + 1.0) * (height / 2.0)
-    xyz[..., 2] = (ndc[..., 2] + 1.0) / 2.0
-    return Window(xyz=xyz, w=w)
-
-
-def snap(xy: NDArray[np.float64]) -> NDArray[np.int64]:
-    """Window x, y to llvmpipe's fixed point (1/256 pixel, ties to even): same shape, int64."""
-    return np.rint(xy * SUBPIXEL).astype(np.int64)
 
 
 def signed_area(fixed: NDArray[np.int64]) -> NDArray[np.int64]:
@@ -72,78 +48,132 @@ class Fragments:
     y: NDArray[np.int64]
 
 
-def _ceil_offset(num: NDArray[np.int64], den: NDArray[np.int64], ceil: NDArray[np.bool_]) -> NDArray[np.int64]:
-    """`num` (int64, any shape) offset so that `(num + n) // den` is the exact ceil((num + n) / den)
-    where `ceil` is true (the floor where it is false), for any integer n and den != 0."""
-    # ceil(a / b) = floor((a + b - 1) / b) for b > 0 and floor((a + b + 1) / b) for b < 0.
-    adjusted: NDArray[np.int64] = num + np.where(ceil, den - np.sign(den), 0)
-    return adjusted
-
-
 def cover(fixed: NDArray[np.int64], width: int, height: int) -> Fragments:
     """Pixel centers covered by each snapped triangle `(t, 3, 2) int64`; degenerate ones cover none.
 
     Fragments come triangle by triangle, each triangle's bottom row first and each row left to right.
     """
-    area = signed_area(fixed)
-    ccw = np.where((area < 0)[:, None, None], fixed[:, [0, 2, 1]], fixed)  # orient every triangle counter-clockwise
-    keep = np.nonzero(area != 0)[0]
-    v = ccw[keep]
-    X, Y = v[..., 0], v[..., 1]
-    # Edge i runs from vertex i to vertex i+1; the interior is on its left (E > 0).
-    dx = np.roll(X, -1, axis=1) - X
-    dy = np.roll(Y, -1, axis=1) - Y
-    c = dy * X - dx * Y
-    owns = (dy < 0) | ((dy == 0) & (dx > 0))  # left edge, or bottom edge: centers on it are inside
+    chunks = list(cover_chunks(fixed, width, height))
+    if not chunks:
+        empty = np.zeros(0, dtype=np.int64)
+        return Fragments(empty, empty, empty)
+    return Fragments(*(np.concatenate([getattr(c, k) for c in chunks]) for k in ("triangle", "x", "y")))
 
+
+# Rows of triangles set up at once, and fragments produced at once, by `cover_chunks`: what bounds the
+# rasterizer's memory (about 100 bytes a row and 40 a fragment in flight), whatever the scene.
+CHUNK_ROWS = 1 << 20
+CHUNK_FRAGMENTS = 1 << 21
+# Below this, every number of the row bounds is an integer that float64 holds exactly, so a float
+# division floored is the exact integer floor (and four times faster than numpy's int64 `//`).
+_EXACT = float(1 << 52)
+
+
+def cover_chunks(fixed: NDArray[np.int64], width: int, height: int, culled: NDArray[np.bool_] | None = None,
+                 max_rows: int = CHUNK_ROWS, max_fragments: int = CHUNK_FRAGMENTS) -> Iterator[Fragments]:
+    """`cover` in pieces of at most about `max_fragments` fragments, in the same order; the triangles
+    `culled` (t,) bool, if given, cover nothing."""
+    X = [np.ascontiguousarray(fixed[:, i, 0]) for i in range(3)]
+    Y = [np.ascontiguousarray(fixed[:, i, 1]) for i in range(3)]
+    area = (X[1] - X[0]) * (Y[2] - Y[0]) - (X[2] - X[0]) * (Y[1] - Y[0])
+    keep = np.flatnonzero((area != 0) if culled is None else (area != 0) & ~culled)
+    # Every triangle counter-clockwise (y up): a clockwise one swaps its vertices 1 and 2.
+    cw = area[keep] < 0
+    xs = (X[0][keep], np.where(cw, X[2][keep], X[1][keep]), np.where(cw, X[1][keep], X[2][keep]))
+    ys = (Y[0][keep], np.where(cw, Y[2][keep], Y[1][keep]), np.where(cw, Y[1][keep], Y[2][keep]))
+
+    # The pixel rows and columns whose centers (256 p + 128) lie in the bounding box.
+    x_lo = np.clip(-((_HALF - np.minimum(np.minimum(xs[0], xs[1]), xs[2])) // SUBPIXEL), 0, width)
+    x_hi = np.clip((np.maximum(np.maximum(xs[0], xs[1]), xs[2]) - _HALF) // SUBPIXEL, -1, width - 1)
+    y_lo = np.clip(-((_HALF - np.minimum(np.minimum(ys[0], ys[1]), ys[2])) // SUBPIXEL), 0, height)
+    y_hi = np.clip((np.maximum(np.maximum(ys[0], ys[1]), ys[2]) - _HALF) // SUBPIXEL, -1, height - 1)
+
+    # Edge i runs from vertex i to vertex i+1; the interior is on its left (E > 0). A center on a
+    # left edge (dy < 0) or a bottom edge (dy = 0, dx > 0) is inside: E > -owns.
     # Edge i holds the centers (cx, cy) with E = dx*cy - dy*cx + c > -owns, i.e. (all integers)
     # dy*cx <= rhs = dx*cy + c + owns - 1. With cx = 256*px + 128 that bounds the pixel column
     # exactly: px <= floor(num / den) for dy > 0 (a right bound), px >= ceil(num / den) for dy < 0
-    # (a left bound), num = rhs - 128*dy, den = 256*dy. A horizontal edge (dy = 0) bounds the row
-    # instead: dx*cy >= -(c + owns - 1), with cy = 256*py + 128 likewise.
-    const = c + owns - 1 - _HALF * dy  # (k, 3): num = dx*cy + const
-    horizontal = dy == 0
-    h_num = -(c + owns - 1) - _HALF * dx  # (k, 3): dx > 0: py >= ceil(h_num / (256 dx)), dx < 0: py <= floor
-    h_den = np.where(horizontal, SUBPIXEL * dx, 1)
-    h_q = _ceil_offset(h_num, h_den, dx > 0) // h_den
-    x0 = np.clip(-((-(X.min(axis=1) - _HALF)) // SUBPIXEL), 0, width)
-    x1 = np.clip((X.max(axis=1) - _HALF) // SUBPIXEL, -1, width - 1)
-    y0 = np.clip(-((-(Y.min(axis=1) - _HALF)) // SUBPIXEL), 0, height)
-    y1 = np.clip((Y.max(axis=1) - _HALF) // SUBPIXEL, -1, height - 1)
-    y0 = np.maximum(y0, np.where(horizontal & (dx > 0), h_q, 0).max(axis=1))
-    y1 = np.minimum(y1, np.where(horizontal & (dx < 0), h_q, height).min(axis=1))
-    rows_per = np.maximum(y1 - y0 + 1, 0) * (x1 >= x0)  # (k,) rows of each triangle to walk
+    # (a left bound), num = dx*cy + c + owns - 1 - 128*dy, den = 256*dy. A horizontal edge bounds
+    # the row instead: dx*cy >= -(c + owns - 1), with cy = 256*py + 128 likewise.
+    k = len(keep)
+    dx = np.empty((3, k), dtype=np.int64)
+    dy = np.empty((3, k), dtype=np.int64)
+    const = np.empty((3, k), dtype=np.int64)
+    for i in range(3):
+        j = (i + 1) % 3
+        dx[i], dy[i] = xs[j] - xs[i], ys[j] - ys[i]
+        c = dy[i] * xs[i] - dx[i] * ys[i]
+        owns = (dy[i] < 0) | ((dy[i] == 0) & (dx[i] > 0))
+        const[i] = c + owns - 1 - _HALF * dy[i]
+        horizontal = dy[i] == 0
+        if horizontal.any():
+            h_den = np.where(horizontal, SUBPIXEL * dx[i], 1)
+            h_num = -(c + owns - 1) - _HALF * dx[i]
+            h_q = (h_num + np.where(dx[i] > 0, h_den - np.sign(h_den), 0)) // h_den  # ceil for dx > 0
+            y_lo = np.where(horizontal & (dx[i] > 0), np.maximum(y_lo, h_q), y_lo)
+            y_hi = np.where(horizontal & (dx[i] < 0), np.minimum(y_hi, h_q), y_hi)
 
-    # Every triangle has one or two left-bounding and one or two right-bounding edges; each gets
-    # two slots of each kind (an edge in both when it is the only one), so that every row computes
-    # the same four bounds. Slot columns are contiguous (k,) arrays.
-    rank = np.argsort(np.sign(dy), axis=1, kind="stable")  # (k, 3): edges by dy < 0, = 0, > 0
-    n_left = (dy < 0).sum(axis=1)
-    rows_k = np.arange(len(keep))
-    slots = [rank[:, 0], rank[rows_k, n_left - 1], rank[:, 2], rank[rows_k, 1 + (dy[rows_k, rank[:, 1]] <= 0)]]
+    # Each triangle has one or two left-bounding (dy < 0) and one or two right-bounding (dy > 0)
+    # edges; four slots take the first and the last of each kind (the same edge twice when it is
+    # alone), so every row computes the same four bounds. Per slot: dx, num's constant, den.
+    table = np.empty((12, k), dtype=np.float64)
+    for s, (sign, last) in enumerate(((-1, False), (-1, True), (1, False), (1, True))):
+        of_kind = np.sign(dy) == sign
+        pick = np.full(k, 2 if not last else 0)
+        for i in ((1, 0) if not last else (1, 2)):
+            pick = np.where(of_kind[i], i, pick)
+        den = SUBPIXEL * np.choose(pick, dy)
+        num = np.choose(pick, const)
+        table[s] = np.choose(pick, dx)
+        table[4 + s] = num + (den - np.sign(den) if sign < 0 else 0)  # a left bound is a ceil
+        table[8 + s] = den
+    exact = k == 0 or float(np.abs(table[:8]).max()) * max(SUBPIXEL * height, 1) < _EXACT
 
-    # One entry per (triangle, row): `r` names the triangle, `py` the row.
-    r = np.repeat(rows_k, rows_per)
-    first_row = np.cumsum(rows_per) - rows_per
-    py = np.arange(len(r)) - np.repeat(first_row - y0, rows_per)
-    cy = py * SUBPIXEL + _HALF  # (rows,) sample y, fixed point
+    rows_per = np.maximum(y_hi - y_lo + 1, 0) * (x_hi >= x_lo)  # (k,) rows of each triangle to walk
+    row_end = np.cumsum(rows_per)
+    start = 0
+    while start < k:
+        # Triangles [start, stop) hold at most `max_rows` rows (at least one triangle).
+        stop = max(int(np.searchsorted(row_end, row_end[start] - rows_per[start] + max_rows, "right")), start + 1)
+        part = slice(start, stop)
+        start = stop
+        rows = rows_per[part]
+        r = np.repeat(np.arange(len(rows)), rows)
+        if not len(r):
+            continue
+        first_row = np.cumsum(rows) - rows
+        py = np.arange(len(r)) - np.repeat(first_row - y_lo[part], rows)
+        cy = (py * SUBPIXEL + _HALF).astype(np.float64)  # (rows,) sample y, fixed point
+        T = np.repeat(table[:, part], rows, axis=1)
+        if exact:
+            q = T[0:4] * cy
+            q += T[4:8]
+            q /= T[8:12]
+            np.floor(q, out=q)
+            bounds = q.astype(np.int64)
+        else:  # coordinates too large for float64's integers: the same bounds in int64
+            bounds = (T[0:4].astype(np.int64) * cy.astype(np.int64) + T[4:8].astype(np.int64)) \
+                // T[8:12].astype(np.int64)
+        left = np.maximum(np.maximum(bounds[0], bounds[1]), x_lo[part][r])
+        right = np.minimum(np.minimum(bounds[2], bounds[3]), x_hi[part][r])
+        count = np.maximum(right - left + 1, 0)  # (rows,) covered pixels of each row
+        yield from _expand(keep[part][r], py, left, count, max_fragments)
 
-    bounds = []
-    for s, e in enumerate(slots):
-        den_k = SUBPIXEL * dy[rows_k, e]
-        const_k = _ceil_offset(const[rows_k, e], den_k, np.full(len(keep), s < 2))
-        q = dx[rows_k, e][r] * cy
-        q += const_k[r]
-        q //= den_k[r]
-        bounds.append(q)
-    left = np.maximum(np.maximum(bounds[0], bounds[1]), x0[r])
-    right = np.minimum(np.minimum(bounds[2], bounds[3]), x1[r])
-    count = np.maximum(right - left + 1, 0)  # (rows,) covered pixels of each row
 
-    # Expand the row spans [left, right] into fragments.
-    first = np.cumsum(count) - count
-    x = np.arange(int(count.sum())) - np.repeat(first - left, count)
-    return Fragments(np.repeat(keep[r], count), x, np.repeat(py, count))
+def _expand(triangle: NDArray[np.int64], py: NDArray[np.int64], left: NDArray[np.int64],
+            count: NDArray[np.int64], max_fragments: int) -> Iterator[Fragments]:
+    """The row spans [left, left + count) of rows `py` of `triangle` as fragments, in pieces of at most
+    `max_fragments` (or one row, if a row is longer)."""
+    end = np.cumsum(count)
+    start = 0
+    while start < len(count):
+        stop = max(int(np.searchsorted(end, end[start] - count[start] + max_fragments, "right")), start + 1)
+        c = count[start:stop]
+        first = np.cumsum(c) - c
+        x = np.arange(int(first[-1] + c[-1])) - np.repeat(first - left[start:stop], c)
+        if len(x):
+            yield Fragments(np.repeat(triangle[start:stop], c), x, np.repeat(py[start:stop], c))
+        start = stop
 
 
 def barycentric_planes(xy: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -153,51 +183,34 @@ def barycentric_planes(xy: NDArray[np.float64]) -> NDArray[np.float64]:
          positions, as llvmpipe's setup does)
     Returns (t, 3, 3) float64: row i holds (a, b, c) with lambda_i(x, y) = a*x + b*y + c.
     """
-    a, b = np.roll(xy, -1, axis=1), np.roll(xy, -2, axis=1)  # the edge opposite each vertex
-    ex, ey = b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]
-    # lambda_i is the edge function of the opposite edge, (b - a) x (p - a), over twice the area.
-    coef = np.stack([-ey, ex, ey * a[..., 0] - ex * a[..., 1]], axis=-1)  # (t, 3, 3)
-    area2 = (xy[:, 1, 0] - xy[:, 0, 0]) * (xy[:, 2, 1] - xy[:, 0, 1]) \
-        - (xy[:, 2, 0] - xy[:, 0, 0]) * (xy[:, 1, 1] - xy[:, 0, 1])
+    x = [np.ascontiguousarray(xy[:, i, 0]) for i in range(3)]
+    y = [np.ascontiguousarray(xy[:, i, 1]) for i in range(3)]
+    area2 = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
     safe = np.where(area2 == 0, 1.0, area2)
-    planes: NDArray[np.float64] = coef / safe[:, None, None]
+    planes = np.empty((len(xy), 3, 3))
+    for i in range(3):
+        # lambda_i is the edge function of the opposite edge a -> b, (b - a) x (p - a), over twice the area.
+        a, b = (i + 1) % 3, (i + 2) % 3
+        ex, ey = x[b] - x[a], y[b] - y[a]
+        planes[:, i, 0] = -ey / safe
+        planes[:, i, 1] = ex / safe
+        planes[:, i, 2] = (ey * x[a] - ex * y[a]) / safe
     return planes
 
 
-def linear_plane(planes: NDArray[np.float64], values: NDArray[np.float64]) -> NDArray[np.float64]:
-    """(t, 3) float64 (a, b, c) of the screen-linear function equal to `values` (t, 3) at the
-    vertices, e.g. window depth: value(x, y) = a*x + b*y + c."""
-    plane: NDArray[np.float64] = np.einsum("ti,tik->tk", values, planes)
-    return plane
-
-
-def at_centers(plane: NDArray[np.float64], frags: Fragments, which: NDArray[np.int64] | slice = slice(None)) -> (
-        NDArray[np.float64]):
-    """A plane `(t, ..., 3)` evaluated at the pixel centers of the fragments `which`: (f, ...)."""
-    tri = frags.triangle[which]
-    shape = (-1,) + (1,) * (plane.ndim - 2)
-    x = (frags.x[which] + 0.5).reshape(shape)
-    y = (frags.y[which] + 0.5).reshape(shape)
-    # Each coefficient gathered from its own contiguous (t, ...) column, then a*x + b*y + c in
-    # that order, in place.
-    a, b, c = (np.ascontiguousarray(plane[..., k]) for k in range(3))
-    value: NDArray[np.float64] = np.take(a, tri, axis=0)
-    value *= x
-    by = np.take(b, tri, axis=0)
-    by *= y
-    value += by
-    value += np.take(c, tri, axis=0)
-    return value
-
-
-def barycentrics(xy: NDArray[np.float64], frags: Fragments) -> NDArray[np.float64]:
-    """Screen-space barycentric coordinates (f, 3) of each fragment's pixel center in its
-    triangle, from the unsnapped window x, y `(t, 3, 2) float64`."""
-    return at_centers(barycentric_planes(xy), frags)
-
-
-def perspective_weights(bary: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Perspective-correct weights (f, 3) from screen barycentrics (f, 3) and vertex w (f, 3)."""
-    q: NDArray[np.float64] = bary / w
-    weights: NDArray[np.float64] = q / q.sum(axis=1, keepdims=True)
+def perspective_weights(planes: NDArray[np.float64], w: NDArray[np.float64], triangle: NDArray[np.int64],
+                        x: NDArray[np.int64], y: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Perspective-correct weights (3, f) over the vertices of each fragment's triangle at its pixel
+    center: lambda_i = a*x + b*y + c from the barycentric `planes` (t, 3, 3), q_i = lambda_i / w_i
+    with the vertices' clip w (t, 3) float64, weight_i = q_i / sum q. The fragments are pixels (x, y)
+    (f,) int64 of triangles `triangle` (f,) int64 (rows of `planes`). Component-major (3, f): one
+    gather of each fragment's twelve coefficients, then each row is one contiguous pass."""
+    table = np.concatenate([planes.transpose(2, 1, 0).reshape(9, -1), w.T])  # (12, t): a_i, b_i, c_i, w_i
+    at = np.take(table, triangle, axis=1)
+    q = at[0:3] * (x + 0.5)
+    q += at[3:6] * (y + 0.5)
+    q += at[6:9]
+    q /= at[9:12]
+    q /= q.sum(axis=0)
+    weights: NDArray[np.float64] = q
     return weights

@@ -13,7 +13,6 @@ of the same values), which keeps the renderer free of libGLU.
 
 from __future__ import annotations
 
-import math
 import os
 import threading
 from typing import Any
@@ -22,8 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..meshes import DEFAULT_LIBRARY, AssetLibrary, Mesh, build_mesh
-from ..scene.model import Light, OrthoCamera, PerspectiveCamera, Rotate, Scale, Scene, Translate
-from ..transforms import view_matrix
+from ..scene.model import Light, OrthoCamera, Rotate, Scale, Scene, Translate
+from ..transforms import frustum_bounds, view_matrix
 from . import RendererUnavailable
 
 _INSTALL_HINT = (
@@ -104,10 +103,7 @@ def _projection(GL: Any, scene: Scene) -> None:
     if isinstance(cam, OrthoCamera):
         GL.glOrtho(cam.left, cam.right, cam.bottom, cam.top, cam.near, cam.far)
     else:
-        assert isinstance(cam, PerspectiveCamera)
-        top = cam.near * math.tan(math.radians(cam.fovy) / 2.0)  # gluPerspective, as GLU computes it
-        right = top * scene.viewport.width / scene.viewport.height
-        GL.glFrustum(-right, right, -top, top, cam.near, cam.far)
+        GL.glFrustum(*frustum_bounds(scene))  # gluPerspective, as GLU computes it
 
 
 def _state(GL: Any, scene: Scene) -> None:
@@ -192,6 +188,19 @@ def _draw(GL: Any, scene: Scene, mesh: Mesh, color: tuple[float, float, float, f
 
 def render_opengl(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY) -> NDArray[np.uint8]:
     """Draw `scene` with Mesa's fixed-function OpenGL: (H, W, 3) uint8, row 0 at the top."""
+    return _render(scene, assets, read_depth=False)[0]
+
+
+def render_opengl_buffers(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY) -> tuple[
+        NDArray[np.uint8], NDArray[np.int64]]:
+    """`render_opengl`'s image, and the depth buffer as Mesa stores it: (H, W) int64, the 24-bit value
+    (0 .. 2^24 - 1) of each pixel, row 0 at the top."""
+    image, depth = _render(scene, assets, read_depth=True)
+    assert depth is not None
+    return image, depth
+
+
+def _render(scene: Scene, assets: AssetLibrary, read_depth: bool) -> tuple[NDArray[np.uint8], NDArray[np.int64] | None]:
     if scene.per_fragment_lighting:
         raise RendererUnavailable(
             "per_fragment_lighting is the lab's extension, not OpenGL: the opengl renderer cannot draw it "
@@ -237,7 +246,12 @@ def render_opengl(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY) -> NDArr
                 _draw(GL, scene, mesh, obj.color)
                 GL.glPopMatrix()
             GL.glFinish()
+            depth = None
+            if read_depth:  # GL_UNSIGNED_INT holds the 24 bits in its high ones
+                stored = GL.glReadPixels(0, 0, width, height, GL.GL_DEPTH_COMPONENT, GL.GL_UNSIGNED_INT)
+                depth = (np.frombuffer(stored, dtype=np.uint32).reshape(height, width) >> 8).astype(np.int64)
         finally:
             GL.glPopClientAttrib()
             GL.glPopAttrib()
-    return np.ascontiguousarray(buffer[::-1, :, :3])  # OSMesa's row 0 is the bottom
+    image = np.ascontiguousarray(buffer[::-1, :, :3])  # OSMesa's row 0 is the bottom
+    return image, None if depth is None else np.ascontiguousarray(depth[::-1])

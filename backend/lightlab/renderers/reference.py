@@ -21,23 +21,16 @@ from numpy.typing import NDArray
 
 from ..lighting import ALL_TERMS, EyeLight, Term, light_points, material_terms, place_lights, unit
 from ..meshes import DEFAULT_LIBRARY, AssetLibrary, Mesh, build_mesh
-from ..raster.clipping import clip_near_far
-from ..raster.rasterize import (
-    at_centers,
-    barycentric_planes,
-    cover,
-    linear_plane,
-    perspective_weights,
-    signed_area,
-    snap,
-    to_window,
-)
+from ..raster.depth import DEPTH_MAX, DepthBuffer, depth_at, depth_planes
+from ..raster.primitives import assemble, facing
+from ..raster.rasterize import Fragments, barycentric_planes, cover_chunks, perspective_weights
+from ..raster.viewport import up_xy
 from ..scene.model import Scene, SceneObject
-from ..transforms import compose, normal_matrix, projection_matrix, rescale_factor, view_matrix
+from ..transforms import compose, normal_matrix, rescale_factor, view_matrix
+from ..transforms32 import modelview32, mvp32, transform_points32
 from .result import RenderResult, to_8bit
 
 F64 = NDArray[np.float64]
-DEPTH_MAX = (1 << 24) - 1  # a 24-bit depth buffer, as Mesa's OSMesa context has
 
 
 @dataclass(frozen=True)
@@ -48,7 +41,7 @@ class LitObject:
     mesh      : the object's mesh (indices select its triangles)
     P         : (n, 3) float64 eye positions
     N         : (n, 3) float64 eye normals, after GL_NORMALIZE / GL_RESCALE_NORMAL
-    clip      : (n, 4) float64 clip positions
+    clip      : (n, 4) float32 clip positions, as Mesa's vertex program computes them
     colors    : (n, 4) float64 vertex colors (glColor or the mesh's own)
     front     : (primary (n, 4), secondary (n, 3)) lit with the front material and normal
     back      : the same with the back material and the negated normal (= front unless two_side)
@@ -59,7 +52,7 @@ class LitObject:
     mesh: Mesh
     P: F64
     N: F64
-    clip: F64
+    clip: NDArray[np.float32]
     colors: F64
     front: tuple[F64, F64]
     back: tuple[F64, F64]
@@ -75,7 +68,7 @@ def eye_normals(normals: F64, modelview: F64, scene: Scene) -> F64:
     return n
 
 
-def vertex_stage(scene: Scene, index: int, mesh: Mesh, view: F64, projection: F64,
+def vertex_stage(scene: Scene, index: int, mesh: Mesh, view: F64,
                  lights: list[EyeLight], terms: Collection[Term] = ALL_TERMS) -> LitObject:
     """Transform and light one object's vertices (Gouraud: the equation, or its `terms`, once per vertex)."""
     obj = scene.objects[index]
@@ -85,17 +78,21 @@ def vertex_stage(scene: Scene, index: int, mesh: Mesh, view: F64, projection: F6
     P = eye[:, :3] / eye[:, 3:4]
     N = eye_normals(mesh.normals, modelview, scene)
     colors = mesh.colors if mesh.colors is not None else np.tile(np.asarray(obj.color), (mesh.vertex_count, 1))
+    # A vertex inside or outside a spot cone is decided by Mesa's float32 arithmetic (lighting.spot_effect)
+    eye32 = (transform_points32(modelview32(scene, obj.transform), mesh.positions)[:, :3]
+             if any(light.spot_cutoff != 180 for light in lights) else None)
     if not scene.lighting:
         unlit = (np.clip(colors, 0.0, 1.0), np.zeros((mesh.vertex_count, 3)))
         front = back = unlit
     else:
         front = light_points(P, N, material_terms(obj.material, "front", scene.color_material, colors),
-                             lights, scene.light_model, terms)
+                             lights, scene.light_model, terms, eye32)
         back = front
         if scene.light_model.two_side:
             back = light_points(P, -N, material_terms(obj.material, "back", scene.color_material, colors),
-                                lights, scene.light_model, terms)
-    return LitObject(index, obj, mesh, P, N, eye @ projection.T, colors, front, back)
+                                lights, scene.light_model, terms, eye32)
+    return LitObject(index, obj, mesh, P, N, transform_points32(mvp32(scene, obj.transform), mesh.positions),
+                     colors, front, back)
 
 
 def render(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY, *, terms: Collection[Term] = ALL_TERMS,
@@ -107,11 +104,11 @@ def render(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY, *, terms: Colle
     With lighting off, objects show their vertex colors whatever `terms` and `lights` say, as on the page.
     """
     width, height = scene.viewport.width, scene.viewport.height
-    view, projection = view_matrix(scene), projection_matrix(scene)
+    view = view_matrix(scene)
     placed = place_lights(scene, view, lights)
     meshes = [build_mesh(obj.mesh, assets, f"objects[{k}].mesh") for k, obj in enumerate(scene.objects)]
     drawn = [
-        vertex_stage(scene, k, mesh, view, projection, placed, terms)
+        vertex_stage(scene, k, mesh, view, placed, terms)
         for k, mesh in enumerate(meshes)
         if scene.objects[k].visible and mesh.triangle_count > 0
     ]
@@ -125,100 +122,117 @@ def render(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY, *, terms: Colle
     tri_group = np.concatenate([np.full(o.mesh.triangle_count, g) for g, o in enumerate(drawn)])
     offsets = np.cumsum([0] + [o.mesh.vertex_count for o in drawn[:-1]])
     corners = np.concatenate([o.mesh.indices + off for o, off in zip(drawn, offsets, strict=True)])  # (m, 3)
-    clipped = clip_near_far(np.concatenate([o.clip for o in drawn])[corners])
-    window = to_window(clipped.clip, width, height)
-    fixed = snap(window.xyz[..., :2])
-    area = signed_area(fixed)
-    front_facing = (area > 0) if scene.front_face == "ccw" else (area < 0)
-    culled = {"none": np.zeros_like(front_facing), "back": ~front_facing, "front": front_facing,
+    prims = assemble(np.concatenate([o.clip for o in drawn]), corners, width, height)
+    front_facing = facing(prims.fixed, scene.front_face)
+    culled = {"none": None, "back": ~front_facing, "front": front_facing,
               "front_and_back": np.ones_like(front_facing)}[scene.cull_face]
-    frags = cover(np.where(culled[:, None, None], 0, fixed), width, height)  # a culled triangle is degenerate
 
-    # Depth: GL_LESS against a 24-bit buffer cleared to 1 (ties keep the earlier triangle), or
-    # painter's order (the last triangle drawn wins).
-    planes = barycentric_planes(window.xyz[..., :2])
-    z = at_centers(linear_plane(planes, window.xyz[..., 2]), frags)
-    pixel = frags.y * width + frags.x
-    order = frags.triangle  # clipped triangles are in draw order
-    if scene.depth_test:
-        zq = np.rint(np.clip(z, 0.0, 1.0) * DEPTH_MAX).astype(np.int64)
-        passes = zq < DEPTH_MAX
-        best = np.full(width * height, DEPTH_MAX, dtype=np.int64)
-        np.minimum.at(best, pixel[passes], zq[passes])
-        candidate = passes & (zq == best[pixel])
-        first = np.full(width * height, np.iinfo(np.int64).max, dtype=np.int64)
-        np.minimum.at(first, pixel[candidate], order[candidate])
-        win = np.nonzero(candidate & (order == first[pixel]))[0]
-    else:
-        last = np.full(width * height, -1, dtype=np.int64)
-        np.maximum.at(last, pixel, order)
-        win = np.nonzero(order == last[pixel])[0]
+    # Depth (GL_LESS, 24 bits) or painter's order, resolved chunk by chunk into one buffer.
+    buffer = DepthBuffer(width, height, scene.depth_test)
+    z_planes = depth_planes(prims.down, prims.fixed)
+    for frags in cover_chunks(prims.fixed, width, height, culled):
+        pixel = frags.y * width + frags.x
+        depth = depth_at(z_planes, frags.triangle, frags.x, height - 1 - frags.y) if scene.depth_test else None
+        buffer.draw(pixel, frags.triangle, depth)
+    visible = buffer.visible()
+    if not len(visible.pixel):
+        return result
 
-    t = frags.triangle[win]
-    src = clipped.source[t]
-    use_back = (~front_facing[t]) & scene.light_model.two_side & scene.lighting
-    color = _fragment_colors(scene, drawn, placed, terms, corners[src], tri_group[src], use_back,
-                             perspective_weights(at_centers(planes, frags, win), window.w[t]), clipped.weights[t])
+    # The triangles that show somewhere (`shown`, (u,) draw orders) and each fragment's among them.
+    shown, local = _compact(visible.triangle, len(prims.source))
+    frags = Fragments(visible.triangle, visible.pixel % width, visible.pixel // width)
+    src = prims.source[shown]
+    use_back = (~front_facing[shown]) & scene.light_model.two_side & scene.lighting
+    mu = perspective_weights(barycentric_planes(up_xy(prims.down[shown], height)),
+                             prims.w[shown].astype(np.float64), local, frags.x, frags.y)  # (3, f)
+    omega = mu if prims.weights is None else np.einsum("if,fik->kf", mu, prims.weights[shown][local])
+    color = _fragment_colors(scene, drawn, placed, terms, corners[src], tri_group[src], use_back, local, omega)
 
-    row = height - 1 - frags.y[win]  # image row 0 is the top
-    col = frags.x[win]
-    result.image[row, col] = to_8bit(color)
-    result.depth[row, col] = z[win]
-    result.object_id[row, col] = tri_object[src]
-    result.triangle_id[row, col] = tri_index[src]
+    image_pixel = (height - 1 - frags.y) * width + frags.x  # image row 0 is the top
+    # Without the depth test the buffer keeps no depth; the depth view still shows the visible one's.
+    depth = visible.depth if visible.depth is not None else depth_at(z_planes, frags.triangle, frags.x,
+                                                                     height - 1 - frags.y)
+    result.image.reshape(-1, 3)[image_pixel] = to_8bit(color)
+    result.depth.reshape(-1)[image_pixel] = depth / DEPTH_MAX
+    result.object_id.reshape(-1)[image_pixel] = tri_object[src][local]
+    result.triangle_id.reshape(-1)[image_pixel] = tri_index[src][local]
     return result
 
 
+def _compact(triangle: NDArray[np.int64], count: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The distinct values `shown` (u,) int64 of `triangle` (f,) int64 (each below `count`), ascending,
+    and `local` (f,) int64 with shown[local] == triangle, in O(count + f) without a sort."""
+    seen = np.zeros(count, dtype=np.bool_)
+    seen[triangle] = True
+    shown = np.flatnonzero(seen)
+    rank = np.cumsum(seen) - 1
+    return shown, rank[triangle]
+
+
 def _fragment_colors(scene: Scene, drawn: list[LitObject], lights: list[EyeLight], terms: Collection[Term],
-                     corners: NDArray[np.int64], group: NDArray[np.int64], use_back: NDArray[np.bool_], mu: F64,
-                     clip_weights: F64) -> F64:
-    """The final RGB (f, 3) of the winning fragments.
+                     corners: NDArray[np.int64], group: NDArray[np.int64], use_back: NDArray[np.bool_],
+                     local: NDArray[np.int64], omega: F64) -> F64:
+    """The final RGB (f, 3) of the visible fragments.
 
-    corners      : (f, 3) int64 the vertices (into the objects' concatenated arrays) of each
-                   fragment's original triangle
-    group        : (f,) int64 which of `drawn` each fragment belongs to
-    mu           : (f, 3) float64 perspective-correct weights over the clipped triangle's vertices
-    clip_weights : (f, 3, 3) float64 weights of the clipped vertices over the original ones
+    corners  : (u, 3) int64 the vertices (into the objects' concatenated arrays) of each shown
+               triangle's original triangle
+    group    : (u,) int64 which of `drawn` each shown triangle belongs to
+    use_back : (u,) bool whether it shows its back side
+    local    : (f,) int64 each fragment's shown triangle
+    omega    : (3, f) float64 perspective-correct weights over the original triangle's vertices
     """
-    omega = np.einsum("fi,fik->fk", mu, clip_weights)  # weights over the original triangle's vertices
     flat = scene.shade_model == "flat"
-
-    def interpolate(per_vertex: F64, rows: NDArray[np.int64]) -> F64:
-        """(f, k) values at the fragments from values (n, k) per vertex; `rows` (f, 3) int64 picks
-        each fragment's three vertices."""
-        if flat:
-            return np.take(per_vertex, rows[:, 2], axis=0)  # the provoking vertex of GL_TRIANGLES is the last
-        # v0 + sum_k omega_k (v_k - v0), the plane-equation form of llvmpipe's setup: an attribute
-        # equal at the three vertices stays exactly that value (sum_k omega_k v_k is off by an ulp,
-        # which flips round(c * 255) for colors such as 0.9 or 0.5 that sit on a .5 tie).
-        # One contiguous (f, k) gather per vertex and in-place updates: the same operations in the
-        # same order as base + omega_1 (v_1 - base) + omega_2 (v_2 - base), without temporaries.
-        base = np.take(per_vertex, rows[:, 0], axis=0)
-        value = np.take(per_vertex, rows[:, 1], axis=0)
-        value -= base
-        value *= omega[:, 1:2]
-        value += base  # (base + omega_1 (v_1 - base)): addition commutes exactly
-        term = np.take(per_vertex, rows[:, 2], axis=0)
-        term -= base
-        term *= omega[:, 2:3]
-        value += term
-        return value
-
     if scene.per_fragment_lighting and scene.lighting and not flat:
-        primary, secondary = _light_fragments(scene, drawn, lights, terms, group, use_back,
-                                              lambda per_vertex: interpolate(np.concatenate(per_vertex), corners))
+        rows = corners[local]
+        weights = np.ascontiguousarray(omega.T)
+
+        def at_fragments(per_vertex: list[F64]) -> F64:
+            return _interpolate(np.concatenate(per_vertex), rows, weights)
+
+        primary, secondary = _light_fragments(scene, drawn, lights, terms, group[local], use_back[local], at_fragments)
+        return np.clip(primary[:, :3] + secondary, 0.0, 1.0)
+
+    # Per vertex, the front and the back (primary RGB, secondary RGB): rows 2v and 2v + 1 of (2n, 6);
+    # each triangle takes the side it shows.
+    sides = np.concatenate([
+        np.stack([np.concatenate([o.front[0][:, :3], o.front[1]], axis=1),
+                  np.concatenate([o.back[0][:, :3], o.back[1]], axis=1)], axis=1)
+        for o in drawn
+    ]).reshape(-1, 6)
+    rows = 2 * corners + use_back[:, None]  # (u, 3)
+    if flat:
+        lit = np.take(np.take(sides, rows[:, 2], axis=0).T, local, axis=1)  # the provoking vertex: the last
     else:
-        # Per vertex, the front and the back (primary RGB, secondary RGB): rows 2v and 2v + 1 of
-        # (2n, 6); each fragment gathers the side its triangle shows.
-        sides = np.concatenate([
-            np.stack([np.concatenate([o.front[0][:, :3], o.front[1]], axis=1),
-                      np.concatenate([o.back[0][:, :3], o.back[1]], axis=1)], axis=1)
-            for o in drawn
-        ]).reshape(-1, 6)
-        lit = interpolate(sides, 2 * corners + use_back[:, None])  # (f, 6)
-        primary, secondary = lit[:, :3], lit[:, 3:]
+        # v0 + omega_1 (v_1 - v0) + omega_2 (v_2 - v0), the plane-equation form of llvmpipe's setup:
+        # an attribute equal at the three vertices stays exactly that value (sum_k omega_k v_k is off
+        # by an ulp, which flips round(c * 255) for colors such as 0.9 or 0.5 that sit on a .5 tie).
+        # The differences are taken once per triangle; each fragment gathers its triangle's column
+        # of them (component-major (18, f), so each product is one contiguous pass).
+        base = np.take(sides, rows[:, 0], axis=0)
+        table = np.concatenate([base, np.take(sides, rows[:, 1], axis=0) - base,
+                                np.take(sides, rows[:, 2], axis=0) - base], axis=1).T  # (18, u)
+        at = np.take(np.ascontiguousarray(table), local, axis=1)
+        lit = at[6:12] * omega[1]
+        lit += at[0:6]
+        lit += at[12:18] * omega[2]
     # The color sum: the secondary (separate specular) color is added after interpolation.
-    return np.clip(primary[:, :3] + secondary, 0.0, 1.0)
+    color: F64 = np.clip(lit[:3] + lit[3:], 0.0, 1.0).T
+    return color
+
+
+def _interpolate(per_vertex: F64, rows: NDArray[np.int64], omega: F64) -> F64:
+    """(f, k) values at the fragments from values (n, k) per vertex, `rows` (f, 3) int64 picking each
+    fragment's three vertices: v0 + omega_1 (v_1 - v0) + omega_2 (v_2 - v0), as above."""
+    base = np.take(per_vertex, rows[:, 0], axis=0)
+    value = np.take(per_vertex, rows[:, 1], axis=0)
+    value -= base
+    value *= omega[:, 1:2]
+    value += base
+    term = np.take(per_vertex, rows[:, 2], axis=0)
+    term -= base
+    term *= omega[:, 2:3]
+    value += term
+    return value
 
 
 def _light_fragments(scene: Scene, drawn: list[LitObject], lights: list[EyeLight], terms: Collection[Term],

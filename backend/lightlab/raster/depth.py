@@ -1,0 +1,111 @@
+"""The depth test: GL_LESS against a 24-bit depth buffer cleared to 1, or painter's order without it.
+
+Both are one scatter over the fragments into one int64 per pixel. With the depth test the value is
+`(depth << ORDER_BITS) | order`: its minimum is the nearest fragment, and among equal quantized
+depths the earliest drawn (GL_LESS lets a later equal depth fail). A fragment at the cleared depth
+itself can never win: it fails GL_LESS against 1.0, and its value is never below the cleared one.
+Without the depth test the value is the draw order alone and the largest (the last drawn) wins.
+Fragments can come in chunks; the winner does not depend on how they are split.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..transforms32 import fma32
+from .rasterize import signed_area
+
+F32 = np.float32
+
+DEPTH_BITS = 24  # a 24-bit depth buffer, as Mesa's OSMesa context has
+DEPTH_MAX = (1 << DEPTH_BITS) - 1
+ORDER_BITS = 63 - DEPTH_BITS  # draw orders (clipped triangles) below 2^39
+_ORDER_MASK = (1 << ORDER_BITS) - 1
+
+
+@dataclass(frozen=True)
+class Visible:
+    """What the depth test left at each covered pixel.
+
+    pixel    : (v,) int64 index y * width + x (y up, as the fragments' rows)
+    triangle : (v,) int64 the draw order (clipped triangle) of the visible fragment
+    depth    : (v,) int64 its stored depth, 0 .. DEPTH_MAX (None without the depth test, which
+               stores none)
+    """
+
+    pixel: NDArray[np.int64]
+    triangle: NDArray[np.int64]
+    depth: NDArray[np.int64] | None
+
+
+class DepthBuffer:
+    """One frame's depth test (or painter's order) over `width * height` pixels."""
+
+    def __init__(self, width: int, height: int, depth_test: bool) -> None:
+        self.depth_test = depth_test
+        self._cleared = DEPTH_MAX << ORDER_BITS if depth_test else -1
+        self._best = np.full(width * height, self._cleared, dtype=np.int64)
+
+    def draw(self, pixel: NDArray[np.int64], order: NDArray[np.int64], depth: NDArray[np.int64] | None) -> None:
+        """Fragments at `pixel` (f,) int64 of triangles `order` (f,) int64, with stored depths
+        `depth` (f,) int64 (only read with the depth test)."""
+        if self.depth_test:
+            assert depth is not None
+            key = depth << ORDER_BITS
+            key |= order
+            np.minimum.at(self._best, pixel, key)
+        else:
+            np.maximum.at(self._best, pixel, order)
+
+    def visible(self) -> Visible:
+        pixel = np.flatnonzero(self._best != self._cleared)
+        best = self._best[pixel]
+        if not self.depth_test:
+            return Visible(pixel, best, None)
+        return Visible(pixel, best & _ORDER_MASK, best >> ORDER_BITS)
+
+
+@dataclass(frozen=True)
+class DepthPlanes:
+    """Window z of each triangle as a plane, as llvmpipe sets it up: z at the integer pixel (x, y_down)
+    is fma(dzdy, y_down, fma(dzdx, x, z0)). (t,) float32 each."""
+
+    z0: NDArray[np.float32]
+    dzdx: NDArray[np.float32]
+    dzdy: NDArray[np.float32]
+
+
+def depth_planes(down: NDArray[np.float32], fixed: NDArray[np.int64]) -> DepthPlanes:
+    """lp_state_setup.c's plane of z, in float32 and unfused, from the unsnapped y-down window
+    coordinates `down` (t, 3, 3) float32. llvmpipe sets up a triangle of negative (y-up, snapped)
+    area with its first two vertices swapped (v1, v0, v2), which changes the plane's rounding, so
+    `fixed` (t, 3, 2) int64 decides the order."""
+    swap = signed_area(fixed) < 0
+    v0 = np.where(swap[:, None], down[:, 1], down[:, 0])
+    v1 = np.where(swap[:, None], down[:, 0], down[:, 1])
+    v2 = down[:, 2]
+    dx01, dy01 = v0[:, 0] - v1[:, 0], v0[:, 1] - v1[:, 1]
+    dx20, dy20 = v2[:, 0] - v0[:, 0], v2[:, 1] - v0[:, 1]
+    dz01, dz20 = v0[:, 2] - v1[:, 2], v2[:, 2] - v0[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):  # zero area: the triangle covers nothing
+        inverse_area = F32(1) / (dx01 * dy20 - dy01 * dx20)
+        dzdx = dz01 * (dy20 * inverse_area) - dz20 * (dy01 * inverse_area)
+        dzdy = dz20 * (dx01 * inverse_area) - dz01 * (dx20 * inverse_area)
+        z0 = v0[:, 2] - (dzdx * (v0[:, 0] - F32(0.5)) + dzdy * (v0[:, 1] - F32(0.5)))
+    return DepthPlanes(z0.astype(F32, copy=False), dzdx.astype(F32, copy=False), dzdy.astype(F32, copy=False))
+
+
+def depth_at(planes: DepthPlanes, triangle: NDArray[np.int64], x: NDArray[np.int64],
+             y_down: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The stored depth (f,) int64 of fragments at pixels (x, y_down) of `triangle` (f,) int64:
+    lp_bld_interp.c's fma(dzdy, y, fma(dzdx, x, z0)) in float32, clamped to [0, 1], then
+    lp_bld_depth.c's round(z * (2^24 - 1)) in float32, ties to even."""
+    z = fma32(np.take(planes.dzdx, triangle), x.astype(F32), np.take(planes.z0, triangle))
+    z = fma32(np.take(planes.dzdy, triangle), y_down.astype(F32), z)
+    np.clip(z, F32(0), F32(1), out=z)
+    z *= F32(DEPTH_MAX)
+    stored: NDArray[np.int64] = np.rint(z).astype(np.int64)
+    return stored

@@ -159,7 +159,11 @@ def length(v: F64) -> F64:
 def unit(v: F64, lengths: F64 | None = None) -> F64:
     """Rows of `v` (n, 3) scaled to unit length (`lengths` (n,) if known); a zero row stays zero."""
     n = (length(v) if lengths is None else lengths)[..., None]
-    scaled: F64 = np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scaled: F64 = v / n
+    zero = n[..., 0] == 0
+    if zero.any():  # rare: a point at the light, or a zero normal
+        scaled[zero] = 0.0
     return scaled
 
 

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..transforms32 import fma32
 from .rasterize import signed_area
 
 F32 = np.float32
@@ -103,9 +102,17 @@ def depth_at(planes: DepthPlanes, triangle: NDArray[np.int64], x: NDArray[np.int
     """The stored depth (f,) int64 of fragments at pixels (x, y_down) of `triangle` (f,) int64:
     lp_bld_interp.c's fma(dzdy, y, fma(dzdx, x, z0)) in float32, clamped to [0, 1], then
     lp_bld_depth.c's round(z * (2^24 - 1)) in float32, ties to even."""
-    z = fma32(np.take(planes.dzdx, triangle), x.astype(F32), np.take(planes.z0, triangle))
-    z = fma32(np.take(planes.dzdy, triangle), y_down.astype(F32), z)
-    np.clip(z, F32(0), F32(1), out=z)
-    z *= F32(DEPTH_MAX)
-    stored: NDArray[np.int64] = np.rint(z).astype(np.int64)
+    # Each fused multiply-add as `transforms32.fma32` does it (the float64 product of float32 values
+    # is exact, one rounding to float32 after the sum), with the planes gathered as float64 at once.
+    z = np.take(planes.dzdx.astype(np.float64), triangle)
+    z *= x
+    z += np.take(planes.z0, triangle)
+    z32 = z.astype(F32)
+    z = np.take(planes.dzdy.astype(np.float64), triangle)
+    z *= y_down
+    z += z32
+    z32 = z.astype(F32)
+    np.clip(z32, F32(0), F32(1), out=z32)
+    z32 *= F32(DEPTH_MAX)
+    stored: NDArray[np.int64] = np.rint(z32).astype(np.int64)
     return stored

@@ -42,9 +42,9 @@ def assemble(clip: NDArray[np.float32], corners: NDArray[np.int64], width: int, 
     window = to_window32(clip, width, height)
     if not clip_masks(clip[np.unique(corners)] if len(corners) < len(clip) // 2 else clip).any():
         fixed = snap_down(window.down, height)
-        return Primitives(window.down[corners], window.w[corners], fixed[corners],
-                          np.arange(len(corners), dtype=np.int64), None)
-    clipped = clip_triangles(clip[corners], window.down[corners], width, height)
+        return Primitives(np.take(window.down, corners, axis=0), np.take(window.w, corners),
+                          np.take(fixed, corners, axis=0), np.arange(len(corners), dtype=np.int64), None)
+    clipped = clip_triangles(np.take(clip, corners, axis=0), np.take(window.down, corners, axis=0), width, height)
     return Primitives(clipped.down, clipped.clip[..., 3], snap_down(clipped.down, height), clipped.source,
                       clipped.weights)
 

@@ -117,15 +117,15 @@ def cover_chunks(fixed: NDArray[np.int64], width: int, height: int, culled: NDAr
     # edges; four slots take the first and the last of each kind (the same edge twice when it is
     # alone), so every row computes the same four bounds. Per slot: dx, num's constant, den.
     table = np.empty((12, k), dtype=np.float64)
-    for s, (sign, last) in enumerate(((-1, False), (-1, True), (1, False), (1, True))):
-        of_kind = np.sign(dy) == sign
-        pick = np.full(k, 2 if not last else 0)
-        for i in ((1, 0) if not last else (1, 2)):
-            pick = np.where(of_kind[i], i, pick)
-        den = SUBPIXEL * np.choose(pick, dy)
-        num = np.choose(pick, const)
-        table[s] = np.choose(pick, dx)
-        table[4 + s] = num + (den - np.sign(den) if sign < 0 else 0)  # a left bound is a ceil
+    column = np.arange(k)
+    for s, (of_kind, last, ceil) in enumerate(((dy < 0, False, True), (dy < 0, True, True),
+                                                (dy > 0, False, False), (dy > 0, True, False))):
+        # The edge of each triangle in this slot, as an index into the flattened (3, k) arrays.
+        first, middle, final = (0, 1, 2) if not last else (2, 1, 0)
+        pick = np.where(of_kind[first], first, np.where(of_kind[middle], middle, final)) * k + column
+        den = SUBPIXEL * np.take(dy, pick)
+        table[s] = np.take(dx, pick)
+        table[4 + s] = np.take(const, pick) + (den - np.sign(den) if ceil else 0)  # a left bound is a ceil
         table[8 + s] = den
     exact = k == 0 or float(np.abs(table[:8]).max()) * max(SUBPIXEL * height, 1) < _EXACT
 
@@ -154,8 +154,9 @@ def cover_chunks(fixed: NDArray[np.int64], width: int, height: int, culled: NDAr
         else:  # coordinates too large for float64's integers: the same bounds in int64
             bounds = (T[0:4].astype(np.int64) * cy.astype(np.int64) + T[4:8].astype(np.int64)) \
                 // T[8:12].astype(np.int64)
-        left = np.maximum(np.maximum(bounds[0], bounds[1]), x_lo[part][r])
-        right = np.minimum(np.minimum(bounds[2], bounds[3]), x_hi[part][r])
+        # On a row through the triangle the edges bound it exactly (it is convex); the viewport bounds the rest.
+        left = np.maximum(np.maximum(bounds[0], bounds[1]), 0)
+        right = np.minimum(np.minimum(bounds[2], bounds[3]), width - 1)
         count = np.maximum(right - left + 1, 0)  # (rows,) covered pixels of each row
         yield from _expand(keep[part][r], py, left, count, max_fragments)
 
@@ -201,16 +202,17 @@ def barycentric_planes(xy: NDArray[np.float64]) -> NDArray[np.float64]:
 def perspective_weights(planes: NDArray[np.float64], w: NDArray[np.float64], triangle: NDArray[np.int64],
                         x: NDArray[np.int64], y: NDArray[np.int64]) -> NDArray[np.float64]:
     """Perspective-correct weights (3, f) over the vertices of each fragment's triangle at its pixel
-    center: lambda_i = a*x + b*y + c from the barycentric `planes` (t, 3, 3), q_i = lambda_i / w_i
-    with the vertices' clip w (t, 3) float64, weight_i = q_i / sum q. The fragments are pixels (x, y)
-    (f,) int64 of triangles `triangle` (f,) int64 (rows of `planes`). Component-major (3, f): one
-    gather of each fragment's twelve coefficients, then each row is one contiguous pass."""
-    table = np.concatenate([planes.transpose(2, 1, 0).reshape(9, -1), w.T])  # (12, t): a_i, b_i, c_i, w_i
+    center: q_i = lambda_i / w_i with lambda_i = a*x + b*y + c from the barycentric `planes` (t, 3, 3)
+    and the vertices' clip w (t, 3) float64, weight_i = q_i / sum q. The fragments are pixels (x, y)
+    (f,) int64 of triangles `triangle` (f,) int64 (rows of `planes`). q_i is itself a plane, (a, b, c)
+    / w_i, set up once per triangle; component-major (3, f): one gather of each fragment's nine
+    coefficients from a contiguous (9, t) table, then each row is one contiguous pass."""
+    table = (planes / w[:, :, None]).transpose(2, 1, 0).reshape(9, -1)  # (9, t): a_i / w_i, b_i / w_i, c_i / w_i
     at = np.take(table, triangle, axis=1)
     q = at[0:3] * (x + 0.5)
     q += at[3:6] * (y + 0.5)
     q += at[6:9]
-    q /= at[9:12]
     q /= q.sum(axis=0)
     weights: NDArray[np.float64] = q
     return weights
+

@@ -60,7 +60,7 @@ class LitObject:
 
 def eye_normals(normals: F64, modelview: F64, scene: Scene) -> F64:
     """n = inverse-transpose(MV) n, then GL_NORMALIZE, GL_RESCALE_NORMAL or neither: (n, 3)."""
-    n = normals @ normal_matrix(modelview).T
+    n = normals @ np.ascontiguousarray(normal_matrix(modelview).T)
     if scene.normalize:
         return unit(n)
     if scene.rescale_normal:
@@ -73,9 +73,9 @@ def vertex_stage(scene: Scene, index: int, mesh: Mesh, view: F64,
     """Transform and light one object's vertices (Gouraud: the equation, or its `terms`, once per vertex)."""
     obj = scene.objects[index]
     modelview = view @ compose(obj.transform)
-    homogeneous = np.concatenate([mesh.positions, np.ones((mesh.vertex_count, 1))], axis=1)
-    eye = homogeneous @ modelview.T
-    P = eye[:, :3] / eye[:, 3:4]
+    # The modelview is affine (gluLookAt and glTranslate / glRotate / glScale), so w stays 1. (A
+    # contiguous 3x3 keeps numpy's matmul on its fast path.)
+    P = mesh.positions @ np.ascontiguousarray(modelview[:3, :3].T) + modelview[:3, 3]
     N = eye_normals(mesh.normals, modelview, scene)
     colors = mesh.colors if mesh.colors is not None else np.tile(np.asarray(obj.color), (mesh.vertex_count, 1))
     # A vertex inside or outside a spot cone is decided by Mesa's float32 arithmetic (lighting.spot_effect)
@@ -192,32 +192,37 @@ def _fragment_colors(scene: Scene, drawn: list[LitObject], lights: list[EyeLight
         primary, secondary = _light_fragments(scene, drawn, lights, terms, group[local], use_back[local], at_fragments)
         return np.clip(primary[:, :3] + secondary, 0.0, 1.0)
 
-    # Per vertex, the front and the back (primary RGB, secondary RGB): rows 2v and 2v + 1 of (2n, 6);
-    # each triangle takes the side it shows.
-    sides = np.concatenate([
-        np.stack([np.concatenate([o.front[0][:, :3], o.front[1]], axis=1),
-                  np.concatenate([o.back[0][:, :3], o.back[1]], axis=1)], axis=1)
-        for o in drawn
-    ]).reshape(-1, 6)
+    # Per vertex, the front and the back: rows 2v and 2v + 1 of (2n, k), the primary RGB and, with a
+    # separate specular color, the secondary RGB (k = 6; otherwise the secondary is 0 and k = 3). Each
+    # triangle takes the side it shows.
+    separate = scene.lighting and scene.light_model.color_control == "separate_specular_color"
+
+    def lit(side: tuple[F64, F64]) -> F64:
+        return np.concatenate([side[0][:, :3], side[1]], axis=1) if separate else side[0][:, :3]
+
+    sides = np.concatenate([np.stack([lit(o.front), lit(o.back)], axis=1) for o in drawn])
+    sides = sides.reshape(2 * len(sides), -1)
     rows = 2 * corners + use_back[:, None]  # (u, 3)
     if flat:
-        lit = np.take(np.take(sides, rows[:, 2], axis=0).T, local, axis=1)  # the provoking vertex: the last
+        provoking = np.ascontiguousarray(np.take(sides, rows[:, 2], axis=0).T)  # (k, u): the last vertex
+        color = np.take(provoking, local, axis=1)
     else:
         # v0 + omega_1 (v_1 - v0) + omega_2 (v_2 - v0), the plane-equation form of llvmpipe's setup:
         # an attribute equal at the three vertices stays exactly that value (sum_k omega_k v_k is off
         # by an ulp, which flips round(c * 255) for colors such as 0.9 or 0.5 that sit on a .5 tie).
         # The differences are taken once per triangle; each fragment gathers its triangle's column
-        # of them (component-major (18, f), so each product is one contiguous pass).
+        # of them (component-major (3k, f), so each product is one contiguous pass).
+        k = sides.shape[1]
         base = np.take(sides, rows[:, 0], axis=0)
         table = np.concatenate([base, np.take(sides, rows[:, 1], axis=0) - base,
-                                np.take(sides, rows[:, 2], axis=0) - base], axis=1).T  # (18, u)
+                                np.take(sides, rows[:, 2], axis=0) - base], axis=1).T  # (3k, u)
         at = np.take(np.ascontiguousarray(table), local, axis=1)
-        lit = at[6:12] * omega[1]
-        lit += at[0:6]
-        lit += at[12:18] * omega[2]
+        color = at[k:2 * k] * omega[1]
+        color += at[0:k]
+        color += at[2 * k:3 * k] * omega[2]
     # The color sum: the secondary (separate specular) color is added after interpolation.
-    color: F64 = np.clip(lit[:3] + lit[3:], 0.0, 1.0).T
-    return color
+    rgb: F64 = np.clip(color[:3] + color[3:] if separate else color, 0.0, 1.0).T
+    return rgb
 
 
 def _interpolate(per_vertex: F64, rows: NDArray[np.int64], omega: F64) -> F64:

@@ -17,6 +17,7 @@ class ConformanceRow:
     max_difference: int
     agree: bool
     note: str = ""
+    depth_differing: int | None = None  # pixels whose stored 24-bit depth differs (None: no depth test)
 
 
 CONFORMANCE_ROWS = pytest.StashKey[list[ConformanceRow]]()
@@ -72,8 +73,11 @@ def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter, exitstatu
     width = max(len(r.scene) for r in rows)
     for r in sorted(rows, key=lambda r: r.scene):
         verdict = ("" if r.agree else "  DISAGREE") + (f" ({r.note})" if r.note else "")
+        depth = "" if r.depth_differing is None else f", depth values differing {r.depth_differing}"
         terminalreporter.write_line(f"{r.scene:<{width}}: non-matching {r.non_matching} "
-                                    f"(inside {r.non_matching_inside}), max diff {r.max_difference}{verdict}")
+                                    f"(inside {r.non_matching_inside}), max diff {r.max_difference}{depth}{verdict}")
     total = sum(r.non_matching for r in rows)
     agreeing = sum(r.agree for r in rows)
-    terminalreporter.write_line(f"{len(rows)} scenes, {agreeing} agree, {total} non-matching pixels in all")
+    depths = sum(r.depth_differing or 0 for r in rows)
+    terminalreporter.write_line(f"{len(rows)} scenes, {agreeing} agree, {total} non-matching pixels in all, "
+                                f"{depths} depth values differing in all")

@@ -1,11 +1,14 @@
 """The conformance corpus: every scene of tests/conformance/scenes/ drawn by the reference renderer
-and by Mesa's fixed-function pipeline (the `opengl` renderer) must agree under the spec's rule
-("Comparing two images of one scene"), judged with the reference's triangle-id buffer.
+and by Mesa's fixed-function pipeline (the `opengl` renderer) must agree with no non-matching pixel
+at all (the spec's goal between the two; "Comparing two images of one scene" judged with the
+reference's triangle-id buffer), and with the depth test on, the 24-bit depth buffers must be
+equal at every pixel: the reference computes Mesa's float32 depth (raster/depth.py), so a depth
+that differs anywhere is a difference in the pipeline even where the image does not show it.
 
-The goal between the two is no non-matching pixel at all; the counts are printed per scene at the
-end of the run (see `pytest_terminal_summary` in conftest.py). A scene that disagrees leaves
-reference.png, opengl.png and heatmap.png in artifacts/conformance/<scene>/ (the root is
-$LIGHTLAB_ARTIFACTS, else artifacts/ at the repository root).
+The counts are printed per scene at the end of the run (see `pytest_terminal_summary` in
+conftest.py). A scene that fails leaves reference.png, opengl.png and heatmap.png in
+artifacts/conformance/<scene>/ (the root is $LIGHTLAB_ARTIFACTS, else artifacts/ at the repository
+root).
 
 The corpus tests themselves check that the scenes exercise every field of the scene format and
 every value of its enumerations, so a new field cannot be added without a scene for it.
@@ -30,7 +33,8 @@ from pydantic import BaseModel
 from conftest import ConformanceRow, Recorder
 from lightlab.compare import compare_maps, heatmap
 from lightlab.renderers import RendererUnavailable
-from lightlab.renderers.opengl import render_opengl
+from lightlab.raster.depth import DEPTH_MAX
+from lightlab.renderers.opengl import render_opengl, render_opengl_buffers
 from lightlab.renderers.reference import render
 from lightlab.scene import Scene, load_scene, parse_scene
 
@@ -81,18 +85,22 @@ def _scene_params() -> Iterator[Any]:
 def test_scene_conforms(path: Path, conformance_report: Recorder) -> None:
     scene = load_scene(path)
     reference = render(scene)
-    opengl = render_opengl(scene)
+    opengl, opengl_depth = render_opengl_buffers(scene)
     comparison, maps = compare_maps(reference.image, opengl, reference.coverage_id())
+    depth_differing = (int((np.rint(reference.depth * DEPTH_MAX).astype(np.int64) != opengl_depth).sum())
+                       if scene.depth_test else None)
     conformance_report.append(ConformanceRow(path.stem, comparison.non_matching, comparison.non_matching_inside,
                                              comparison.max_channel_difference, comparison.agree,
-                                             "known Mesa bug, xfail" if path.stem in KNOWN_MESA_BUGS else ""))
-    if not comparison.agree:
+                                             "known Mesa bug, xfail" if path.stem in KNOWN_MESA_BUGS else "",
+                                             depth_differing))
+    if comparison.non_matching or depth_differing:
         out = _artifact_dir(path.stem)
         out.mkdir(parents=True, exist_ok=True)
         Image.fromarray(reference.image).save(out / "reference.png")
         Image.fromarray(opengl).save(out / "opengl.png")
         Image.fromarray(heatmap(reference.image, maps)).save(out / "heatmap.png")
-        pytest.fail(f"{path.stem}: {comparison.summary()}; images in {out}")
+        pytest.fail(f"{path.stem}: {comparison.summary()}; depth values differing: {depth_differing}; "
+                    f"images in {out}")
 
 
 def test_opengl_refuses_per_fragment_lighting() -> None:
@@ -214,4 +222,7 @@ def test_corpus_covers_combinations() -> None:
     assert any(not s.objects for s in scenes)
     assert any(s.viewport.width != s.viewport.height for s in scenes)
     assert any(tuple(s.camera.up) != (0, 1, 0) for s in scenes)
-    assert np.all([s.viewport.width * s.viewport.height <= 512 * 512 for s in scenes])
+    # the corpus stays quick: one scene is larger, because float32 snapping decides coverage only
+    # where a float32 ulp is a sizeable part of a subpixel (x near 1000)
+    large = [path.stem for path, s in zip(SCENES, scenes, strict=True) if s.viewport.width * s.viewport.height > 512 * 512]
+    assert large == ["83-dense-sphere-1024x768"]

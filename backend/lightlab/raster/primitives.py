@@ -28,6 +28,8 @@ class Primitives:
     source  : (t,) int64 the original triangle each came from
     weights : (t, 3, 3) float32 weights of each vertex over its original triangle's three (see
               `clipping.ClippedTriangles`), or None when nothing was clipped (the identity)
+    pipeline: (t,) bool which triangles went through the draw module's pipeline (`through_pipeline`),
+              or None when none did
     """
 
     down: NDArray[np.float32]
@@ -35,18 +37,55 @@ class Primitives:
     fixed: NDArray[np.int64]
     source: NDArray[np.int64]
     weights: NDArray[np.float32] | None
+    pipeline: NDArray[np.bool_] | None = None
 
 
-def assemble(clip: NDArray[np.float32], corners: NDArray[np.int64], width: int, height: int) -> Primitives:
-    """Triangles `corners` (m, 3) int64 over vertices with clip positions `clip` (n, 4) float32."""
+def assemble(clip: NDArray[np.float32], corners: NDArray[np.int64], draw: NDArray[np.int64], width: int,
+             height: int) -> Primitives:
+    """Triangles `corners` (m, 3) int64 over vertices with clip positions `clip` (n, 4) float32; `draw`
+    (m,) int64 names the draw call (glDrawElements) each triangle belongs to."""
     window = to_window32(clip, width, height)
-    if not clip_masks(clip[np.unique(corners)] if len(corners) < len(clip) // 2 else clip).any():
+    outside = clip_masks(clip) != 0
+    if not (np.take(outside, corners).any() if len(corners) < len(clip) // 2 else outside.any()):
         fixed = snap_down(window.down, height)
         return Primitives(np.take(window.down, corners, axis=0), np.take(window.w, corners),
                           np.take(fixed, corners, axis=0), np.arange(len(corners), dtype=np.int64), None)
     clipped = clip_triangles(np.take(clip, corners, axis=0), np.take(window.down, corners, axis=0), width, height)
+    pipeline = through_pipeline(corners, draw, outside)
     return Primitives(clipped.down, clipped.clip[..., 3], snap_down(clipped.down, height), clipped.source,
-                      clipped.weights)
+                      clipped.weights, pipeline[clipped.source])
+
+
+def through_pipeline(corners: NDArray[np.int64], draw: NDArray[np.int64], outside: NDArray[np.bool_]) -> (
+        NDArray[np.bool_]):
+    """Which triangles (m,) bool Mesa sends through the draw module's pipeline (clipper, then its own
+    culling), given the vertices outside the view volume `outside` (n,) bool: llvmpipe's vertex path
+    emits a chunk of a draw straight to the rasterizer unless a vertex of the chunk lies outside, and
+    then the whole chunk goes through the pipeline. Here a chunk is the whole draw call."""
+    hit = np.take(outside, corners).any(axis=1)
+    draws_hit = np.zeros(int(draw.max()) + 1 if len(draw) else 0, dtype=np.bool_)
+    draws_hit[draw[hit]] = True
+    pipeline: NDArray[np.bool_] = draws_hit[draw]
+    return pipeline
+
+
+def draw_module_culled(prims: Primitives, front_face: str, cull_face: str) -> NDArray[np.bool_] | None:
+    """The triangles (t,) bool the draw module's cull stage (draw_pipe_cull.c) removes before llvmpipe
+    sees them, or None where it removes none: for triangles that went through the pipeline, with
+    cull_face set, the sign of a float32 determinant of the unsnapped y-down window coordinates
+    (e = v0 - v2, f = v1 - v2, det = ex fy - ey fx; det < 0 is counter-clockwise on the screen; det = 0
+    counts as back). llvmpipe then culls again with the snapped area (`facing`), so a triangle is drawn
+    only if both keep it; they disagree on slivers thinner than the snap."""
+    if prims.pipeline is None or cull_face == "none":
+        return None
+    v0, v1, v2 = prims.down[:, 0], prims.down[:, 1], prims.down[:, 2]
+    ex, ey = v0[:, 0] - v2[:, 0], v0[:, 1] - v2[:, 1]
+    fx, fy = v1[:, 0] - v2[:, 0], v1[:, 1] - v2[:, 1]
+    det = ex * fy - ey * fx
+    front = ((det < 0) == (front_face == "ccw")) & (det != 0)
+    culled = {"back": ~front, "front": front, "front_and_back": np.ones(len(det), dtype=np.bool_)}[cull_face]
+    result: NDArray[np.bool_] = prims.pipeline & culled
+    return result
 
 
 def facing(fixed: NDArray[np.int64], front_face: str) -> NDArray[np.bool_]:

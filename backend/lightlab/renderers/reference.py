@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from ..lighting import ALL_TERMS, EyeLight, Term, light_points, material_terms, place_lights, unit
 from ..meshes import DEFAULT_LIBRARY, AssetLibrary, Mesh, build_mesh
 from ..raster.depth import DEPTH_MAX, DepthBuffer, depth_at, depth_planes
-from ..raster.primitives import assemble, facing
+from ..raster.primitives import assemble, draw_module_culled, facing
 from ..raster.rasterize import Fragments, barycentric_planes, cover_chunks, perspective_weights
 from ..raster.viewport import up_xy
 from ..scene.model import Scene, SceneObject
@@ -122,10 +122,13 @@ def render(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY, *, terms: Colle
     tri_group = np.concatenate([np.full(o.mesh.triangle_count, g) for g, o in enumerate(drawn)])
     offsets = np.cumsum([0] + [o.mesh.vertex_count for o in drawn[:-1]])
     corners = np.concatenate([o.mesh.indices + off for o, off in zip(drawn, offsets, strict=True)])  # (m, 3)
-    prims = assemble(np.concatenate([o.clip for o in drawn]), corners, width, height)
+    prims = assemble(np.concatenate([o.clip for o in drawn]), corners, tri_group, width, height)
     front_facing = facing(prims.fixed, scene.front_face)
     culled = {"none": None, "back": ~front_facing, "front": front_facing,
               "front_and_back": np.ones_like(front_facing)}[scene.cull_face]
+    culled_before = draw_module_culled(prims, scene.front_face, scene.cull_face)
+    if culled is not None and culled_before is not None:
+        culled = culled | culled_before
 
     # Depth (GL_LESS, 24 bits) or painter's order, resolved chunk by chunk into one buffer.
     buffer = DepthBuffer(width, height, scene.depth_test)

@@ -32,8 +32,8 @@ from pydantic import BaseModel
 
 from conftest import ConformanceRow, Recorder
 from lightlab.compare import compare_maps, heatmap
-from lightlab.renderers import RendererUnavailable
 from lightlab.raster.depth import DEPTH_MAX
+from lightlab.renderers import RendererUnavailable
 from lightlab.renderers.opengl import render_opengl, render_opengl_buffers
 from lightlab.renderers.reference import render
 from lightlab.scene import Scene, load_scene, parse_scene
@@ -224,5 +224,6 @@ def test_corpus_covers_combinations() -> None:
     assert any(tuple(s.camera.up) != (0, 1, 0) for s in scenes)
     # the corpus stays quick: one scene is larger, because float32 snapping decides coverage only
     # where a float32 ulp is a sizeable part of a subpixel (x near 1000)
-    large = [path.stem for path, s in zip(SCENES, scenes, strict=True) if s.viewport.width * s.viewport.height > 512 * 512]
+    large = [path.stem for path, s in zip(SCENES, scenes, strict=True)
+             if s.viewport.width * s.viewport.height > 512 * 512]
     assert large == ["83-dense-sphere-1024x768"]

@@ -52,7 +52,7 @@ def random_ops(rng: np.random.Generator) -> list[dict[str, list[float]]]:
             axis[rng.random(3) < 0.4] = 0
             if not axis.any():
                 axis[int(rng.integers(0, 3))] = 1
-            ops.append({"rotate": [float(np.round(rng.uniform(-180, 180), int(rng.integers(0, 3))))] + axis.tolist()})
+            ops.append({"rotate": [float(np.round(rng.uniform(-180, 180), int(rng.integers(0, 3)))), *axis.tolist()]})
         else:
             ops.append({"scale": rng.uniform(0.2, 3, 3).tolist()})
     return ops
@@ -63,10 +63,11 @@ def test_matrices_are_mesas_bit_for_bit(gl: Any) -> None:
 
     rng = np.random.default_rng(15)
     for trial in range(60):
-        camera: dict[str, Any] = ({"eye": rng.uniform(-6, 6, 3).tolist(), "fovy": float(rng.uniform(10, 120)),
-                                   "near": float(rng.uniform(0.01, 1)), "far": float(rng.uniform(5, 500))}
-                                  if trial % 2 else {"projection": "ortho", "eye": [1, 2, 5],
-                                                     "left": -float(rng.uniform(1, 4)), "top": float(rng.uniform(1, 4))})
+        camera: dict[str, Any] = {"eye": rng.uniform(-6, 6, 3).tolist(), "fovy": float(rng.uniform(10, 120)),
+                                  "near": float(rng.uniform(0.01, 1)), "far": float(rng.uniform(5, 500))}
+        if trial % 2 == 0:
+            camera = {"projection": "ortho", "eye": [1, 2, 5], "left": -float(rng.uniform(1, 4)),
+                      "top": float(rng.uniform(1, 4))}
         scene = parse_scene({"format": "lightlab-scene/1", "camera": camera, "objects": [
             {"mesh": {"primitive": "cube"}, "transform": random_ops(rng)}],
             "viewport": {"width": int(rng.integers(1, 2049)), "height": int(rng.integers(1, 2049))}})

@@ -21,6 +21,7 @@ from typing import Any
 
 from lightlab.meshes import DEFAULT_LIBRARY
 from lightlab.renderers import RendererUnavailable
+from lightlab.renderers.allocator import keep_freed_memory
 from lightlab.renderers.reference import render
 from lightlab.scene import Scene, parse_scene
 from lightlab.scene.model import SphereMesh
@@ -62,6 +63,7 @@ def timed(fn: Callable[[], Any], repeat: int) -> list[float]:
 
 
 def main() -> None:
+    keep_freed_memory()  # as the render workers run (renderers/allocator.py)
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--triangles", type=int, nargs="+", default=[16000, 100000])
     parser.add_argument("--repeat", type=int, default=5)

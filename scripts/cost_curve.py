@@ -142,6 +142,9 @@ def child(renderer: str, triangles: int, width: int, height: int, repeat: int, m
 
         _limit_memory(memory_limit)
         result["limit_bytes"] = resource.getrlimit(resource.RLIMIT_DATA)[0]
+    from lightlab.renderers.allocator import keep_freed_memory
+
+    keep_freed_memory()  # as the render worker does
     times: list[float] = []
     try:
         render(scene, DEFAULT_LIBRARY)  # warm-up: context creation, first-draw compilation, mesh generation

@@ -16,6 +16,7 @@ import numpy as np
 from .compare import compare_maps, heatmap, png_bytes, read_png
 from .meshes import DEFAULT_LIBRARY
 from .renderers import PBR_RENDERERS, RENDERERS, RendererUnavailable, render_image
+from .renderers.allocator import keep_freed_memory
 from .scene import SceneError, load_scene
 from .scene.schema import schema_text
 
@@ -268,6 +269,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    keep_freed_memory()
     try:
         code: int = args.run(args)
     except (SceneError, RendererUnavailable, CliError) as exc:

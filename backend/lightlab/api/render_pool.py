@@ -41,6 +41,7 @@ from pathlib import Path
 from typing import Any
 
 from ..compare import MIN_MATCHING, TOLERANCE
+from ..renderers.allocator import keep_freed_memory
 
 log = logging.getLogger("lightlab.render_pool")
 
@@ -215,6 +216,7 @@ def _worker_main(conn: multiprocessing.connection.Connection, config: WorkerConf
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C stops the server, which stops its workers
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # the pool is the parallelism; no thread pool per worker
+    keep_freed_memory()  # frame after frame: freed temporaries stay for the next (renderers/allocator.py)
     runner = _JobRunner(config)
     # The limit counts all the worker holds, its libraries too (about 400 MB once numpy, trimesh and Mesa
     # are loaded by the first jobs), so it is set once, before any job.

@@ -56,16 +56,39 @@ def assemble(clip: NDArray[np.float32], corners: NDArray[np.int64], draw: NDArra
                       clipped.weights, pipeline[clipped.source])
 
 
+# draw_pt_vsplit.c: an indexed draw is fetched in segments of at most 1024 indices, trimmed to whole
+# triangles (1023 indices, 341 triangles); a draw of at most 1024 indices whose index range is no
+# wider than its count is fetched at once, as the whole range of vertices.
+SEGMENT_TRIANGLES = 341
+_WHOLE_DRAW_INDICES = 1024
+
+
 def through_pipeline(corners: NDArray[np.int64], draw: NDArray[np.int64], outside: NDArray[np.bool_]) -> (
         NDArray[np.bool_]):
-    """Which triangles (m,) bool Mesa sends through the draw module's pipeline (clipper, then its own
-    culling), given the vertices outside the view volume `outside` (n,) bool: llvmpipe's vertex path
-    emits a chunk of a draw straight to the rasterizer unless a vertex of the chunk lies outside, and
-    then the whole chunk goes through the pipeline. Here a chunk is the whole draw call."""
-    hit = np.take(outside, corners).any(axis=1)
-    draws_hit = np.zeros(int(draw.max()) + 1 if len(draw) else 0, dtype=np.bool_)
-    draws_hit[draw[hit]] = True
-    pipeline: NDArray[np.bool_] = draws_hit[draw]
+    """Which triangles (m,) bool Mesa sends through the draw module's pipeline (its clipper, then its
+    own culling) rather than straight to llvmpipe's setup: a chunk of a draw goes through it when any
+    vertex the chunk fetches lies outside the view volume (`outside` (n,) bool), and then all of the
+    chunk's triangles do, clipped or not. A chunk is a segment of 341 triangles of one draw call
+    (`draw` (m,) int64, each draw's triangles contiguous), or the whole draw where it is fetched at
+    once (then every vertex of its index range counts, used or not). Measured on Mesa 22.3 with
+    triangles whose two culls disagree (tests/test_exactness.py); the vertex layout (lighting,
+    two-sided, separate specular) does not change it."""
+    m = len(corners)
+    if m == 0:
+        return np.zeros(0, dtype=np.bool_)
+    start = np.flatnonzero(np.r_[True, draw[1:] != draw[:-1]])  # each draw's first triangle
+    triangles = np.diff(np.r_[start, m])
+    of_draw = np.repeat(np.arange(len(start)), triangles)
+    lowest = np.minimum.reduceat(corners.min(axis=1), start)
+    highest = np.maximum.reduceat(corners.max(axis=1), start)
+    whole = (3 * triangles <= _WHOLE_DRAW_INDICES) & (highest - lowest <= 3 * triangles - 1)
+    outside_before = np.r_[0, np.cumsum(outside, dtype=np.int64)]
+    range_hit = outside_before[highest + 1] - outside_before[lowest] > 0
+    segments = (triangles - 1) // SEGMENT_TRIANGLES + 1
+    segment = np.r_[0, np.cumsum(segments)[:-1]][of_draw] + (np.arange(m) - start[of_draw]) // SEGMENT_TRIANGLES
+    segment_hit = np.zeros(int(segments.sum()), dtype=np.bool_)
+    segment_hit[segment[np.take(outside, corners).any(axis=1)]] = True
+    pipeline: NDArray[np.bool_] = np.where(whole[of_draw], range_hit[of_draw], segment_hit[segment])
     return pipeline
 
 

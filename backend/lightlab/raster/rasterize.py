@@ -62,7 +62,7 @@ def cover(fixed: NDArray[np.int64], width: int, height: int) -> Fragments:
 
 # Rows of triangles set up at once, and fragments produced at once, by `cover_chunks`: what bounds the
 # rasterizer's memory (about 100 bytes a row and 40 a fragment in flight), whatever the scene.
-CHUNK_ROWS = 1 << 20
+CHUNK_ROWS = 1 << 19
 CHUNK_FRAGMENTS = 1 << 21
 # Below this, every number of the row bounds is an integer that float64 holds exactly, so a float
 # division floored is the exact integer floor (and four times faster than numpy's int64 `//`).

@@ -232,18 +232,19 @@ def ambient_term(mat: MaterialTerms, light: EyeLight) -> F64:
 
 
 def diffuse_term(n_dot_L: F64, mat: MaterialTerms, light: EyeLight) -> F64:
-    """(n . L)+ * d_cm * d_cl: (n, 3)."""
-    return np.maximum(n_dot_L, 0.0)[:, None] * mat.diffuse[:, :3] * light.diffuse[:3]
+    """(n . L)+ * (d_cm * d_cl): (n, 3). The product of the material's and the light's colors first,
+    as Mesa does (its light products are computed once, on the CPU)."""
+    return np.maximum(n_dot_L, 0.0)[:, None] * (mat.diffuse[:, :3] * light.diffuse[:3])
 
 
 def specular_term(n_dot_L: F64, n_dot_h: F64, mat: MaterialTerms, light: EyeLight) -> F64:
-    """f * (n . h)+^s * s_cm * s_cl, with f = (n . L > 0); for s = 0 the factor is f: (n, 3)."""
+    """f * (n . h)+^s * (s_cm * s_cl), with f = (n . L > 0); for s = 0 the factor is f: (n, 3)."""
     f = n_dot_L > 0
     if mat.shininess == 0:
         factor = f.astype(np.float64)  # never pow(0, 0)
     else:
         factor = np.where(f, np.power(np.maximum(n_dot_h, 0.0), mat.shininess), 0.0)
-    return factor[:, None] * mat.specular[:, :3] * light.specular[:3]
+    return factor[:, None] * (mat.specular[:, :3] * light.specular[:3])
 
 
 def scene_color(mat: MaterialTerms, light_model: LightModel, n_points: int,

@@ -22,6 +22,7 @@ F32 = np.float32
 DEPTH_BITS = 24  # a 24-bit depth buffer, as Mesa's OSMesa context has
 DEPTH_MAX = (1 << DEPTH_BITS) - 1
 ORDER_BITS = 63 - DEPTH_BITS  # draw orders (clipped triangles) below 2^39
+_TILE = 8  # pixels a side of the tiles `DepthBuffer.hidden` tests against
 _ORDER_MASK = (1 << ORDER_BITS) - 1
 
 
@@ -45,6 +46,7 @@ class DepthBuffer:
 
     def __init__(self, width: int, height: int, depth_test: bool) -> None:
         self.depth_test = depth_test
+        self._shape = (height, width)
         self._cleared = DEPTH_MAX << ORDER_BITS if depth_test else -1
         self._best = np.full(width * height, self._cleared, dtype=np.int64)
 
@@ -58,6 +60,26 @@ class DepthBuffer:
             np.minimum.at(self._best, pixel, key)
         else:
             np.maximum.at(self._best, pixel, order)
+
+    def hidden(self, nearest: NDArray[np.int64], box: tuple[NDArray[np.int64], ...]) -> NDArray[np.bool_]:
+        """Triangles (t,) bool that cannot show anywhere, by what is drawn so far: each one's nearest
+        possible stored depth `nearest` (t,) int64 (`nearest_depth`) lies behind the farthest stored
+        depth of every 8x8 tile its pixel `box` (first and last column and row, `rasterize.pixel_box`)
+        touches. Only triangles within 2 x 2 tiles are tested (the others are kept). Exact: a fragment
+        behind the stored depth fails GL_LESS whatever the draw order, so skipping it changes no pixel."""
+        height, width = self._shape
+        tiles = np.full((-(-height // _TILE), -(-width // _TILE)), DEPTH_MAX, dtype=np.int64)
+        stored = (self._best >> ORDER_BITS).reshape(height, width)
+        rows, cols = height // _TILE * _TILE, width // _TILE * _TILE
+        tiles[:rows // _TILE, :cols // _TILE] = stored[:rows, :cols].reshape(
+            rows // _TILE, _TILE, cols // _TILE, _TILE).max(axis=(1, 3))  # the edge tiles stay at DEPTH_MAX
+        x_lo, x_hi, y_lo, y_hi = (v // _TILE for v in box)
+        small = (x_lo <= x_hi) & (y_lo <= y_hi) & (x_hi - x_lo <= 1) & (y_hi - y_lo <= 1)
+        ty0, ty1 = np.clip(y_lo, 0, len(tiles) - 1), np.clip(y_hi, 0, len(tiles) - 1)
+        tx0, tx1 = np.clip(x_lo, 0, tiles.shape[1] - 1), np.clip(x_hi, 0, tiles.shape[1] - 1)
+        farthest = np.maximum(np.maximum(tiles[ty0, tx0], tiles[ty0, tx1]), np.maximum(tiles[ty1, tx0], tiles[ty1, tx1]))
+        result: NDArray[np.bool_] = small & (nearest > farthest)
+        return result
 
     def visible(self) -> Visible:
         pixel = np.flatnonzero(self._best != self._cleared)
@@ -116,3 +138,16 @@ def depth_at(planes: DepthPlanes, triangle: NDArray[np.int64], x: NDArray[np.int
     z32 *= F32(DEPTH_MAX)
     stored: NDArray[np.int64] = np.rint(z32).astype(np.int64)
     return stored
+
+
+def nearest_depth(planes: DepthPlanes, down: NDArray[np.float32]) -> NDArray[np.int64]:
+    """A stored depth no fragment of each triangle can lie in front of, (t,) int64: its nearest vertex,
+    less a pixel's change of the plane twice over (a covered center lies within 1/256 pixel of the
+    unsnapped triangle, and the float32 evaluation errs by far less than a pixel's change), less two
+    steps of the buffer for the rounding. A triangle whose plane is not finite gets 0 (never hidden)."""
+    slope = np.abs(planes.dzdx.astype(np.float64)) + np.abs(planes.dzdy)
+    nearest = down[:, :, 2].min(axis=1) - 2.0 * slope - 1e-6
+    with np.errstate(invalid="ignore"):
+        stored = np.floor(np.clip(nearest, 0.0, 1.0) * DEPTH_MAX) - 2
+    bound: NDArray[np.int64] = np.where(np.isfinite(stored), stored, 0).astype(np.int64)
+    return bound

@@ -69,6 +69,23 @@ CHUNK_FRAGMENTS = 1 << 21
 _EXACT = float(1 << 52)
 
 
+def _pixel_box(xs: tuple[NDArray[np.int64], ...], ys: tuple[NDArray[np.int64], ...], width: int,
+               height: int) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """The first and last pixel column and row (each (t,) int64, within the viewport; first > last
+    where none) whose centers (256 p + 128) lie in the bounding box of vertices `xs`, `ys` (3 of (t,))."""
+    x_lo = np.clip(-((_HALF - np.minimum(np.minimum(xs[0], xs[1]), xs[2])) // SUBPIXEL), 0, width)
+    x_hi = np.clip((np.maximum(np.maximum(xs[0], xs[1]), xs[2]) - _HALF) // SUBPIXEL, -1, width - 1)
+    y_lo = np.clip(-((_HALF - np.minimum(np.minimum(ys[0], ys[1]), ys[2])) // SUBPIXEL), 0, height)
+    y_hi = np.clip((np.maximum(np.maximum(ys[0], ys[1]), ys[2]) - _HALF) // SUBPIXEL, -1, height - 1)
+    return x_lo, x_hi, y_lo, y_hi
+
+
+def pixel_box(fixed: NDArray[np.int64], width: int, height: int) -> tuple[
+        NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """`_pixel_box` of snapped triangles (t, 3, 2) int64: first and last column and row, (t,) each."""
+    return _pixel_box(tuple(fixed[:, i, 0] for i in range(3)), tuple(fixed[:, i, 1] for i in range(3)), width, height)
+
+
 def cover_chunks(fixed: NDArray[np.int64], width: int, height: int, culled: NDArray[np.bool_] | None = None,
                  max_rows: int = CHUNK_ROWS, max_fragments: int = CHUNK_FRAGMENTS) -> Iterator[Fragments]:
     """`cover` in pieces of at most about `max_fragments` fragments, in the same order; the triangles
@@ -82,11 +99,7 @@ def cover_chunks(fixed: NDArray[np.int64], width: int, height: int, culled: NDAr
     xs = (X[0][keep], np.where(cw, X[2][keep], X[1][keep]), np.where(cw, X[1][keep], X[2][keep]))
     ys = (Y[0][keep], np.where(cw, Y[2][keep], Y[1][keep]), np.where(cw, Y[1][keep], Y[2][keep]))
 
-    # The pixel rows and columns whose centers (256 p + 128) lie in the bounding box.
-    x_lo = np.clip(-((_HALF - np.minimum(np.minimum(xs[0], xs[1]), xs[2])) // SUBPIXEL), 0, width)
-    x_hi = np.clip((np.maximum(np.maximum(xs[0], xs[1]), xs[2]) - _HALF) // SUBPIXEL, -1, width - 1)
-    y_lo = np.clip(-((_HALF - np.minimum(np.minimum(ys[0], ys[1]), ys[2])) // SUBPIXEL), 0, height)
-    y_hi = np.clip((np.maximum(np.maximum(ys[0], ys[1]), ys[2]) - _HALF) // SUBPIXEL, -1, height - 1)
+    x_lo, x_hi, y_lo, y_hi = _pixel_box(xs, ys, width, height)
 
     # Edge i runs from vertex i to vertex i+1; the interior is on its left (E > 0). A center on a
     # left edge (dy < 0) or a bottom edge (dy = 0, dx > 0) is inside: E > -owns.

@@ -21,9 +21,9 @@ from numpy.typing import NDArray
 
 from ..lighting import ALL_TERMS, EyeLight, Term, light_points, material_terms, place_lights, unit
 from ..meshes import DEFAULT_LIBRARY, AssetLibrary, Mesh, build_mesh
-from ..raster.depth import DEPTH_MAX, DepthBuffer, depth_at, depth_planes
+from ..raster.depth import DEPTH_MAX, DepthBuffer, depth_at, depth_planes, nearest_depth
 from ..raster.primitives import assemble, draw_module_culled, facing
-from ..raster.rasterize import Fragments, barycentric_planes, cover_chunks, perspective_weights
+from ..raster.rasterize import Fragments, barycentric_planes, cover_chunks, perspective_weights, pixel_box
 from ..raster.viewport import up_xy
 from ..scene.model import Scene, SceneObject
 from ..transforms import compose, normal_matrix, rescale_factor, view_matrix
@@ -130,20 +130,35 @@ def render(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY, *, terms: Colle
     if culled is not None and culled_before is not None:
         culled = culled | culled_before
 
-    # Depth (GL_LESS, 24 bits) or painter's order, resolved chunk by chunk into one buffer.
+    # Depth (GL_LESS, 24 bits) or painter's order, resolved chunk by chunk into one buffer. With the
+    # depth test the winner does not depend on the order fragments arrive in, so the triangles that
+    # face the viewer go first and then those of the rest that are not hidden behind them.
     buffer = DepthBuffer(width, height, scene.depth_test)
     z_planes = depth_planes(prims.down, prims.fixed)
-    for frags in cover_chunks(prims.fixed, width, height, culled):
-        pixel = frags.y * width + frags.x
-        depth = depth_at(z_planes, frags.triangle, frags.x, height - 1 - frags.y) if scene.depth_test else None
-        buffer.draw(pixel, frags.triangle, depth)
+    passes = [culled]
+    if scene.depth_test:
+        skip = np.zeros(len(front_facing), dtype=np.bool_) if culled is None else culled
+        passes = [skip | ~front_facing, skip | front_facing]
+    for k, skipped in enumerate(passes):
+        if k == 1:
+            assert skipped is not None
+            rest = np.flatnonzero(~skipped)
+            box = pixel_box(prims.fixed[rest], width, height)
+            hidden = buffer.hidden(nearest_depth(z_planes, prims.down)[rest], box)
+            skipped = skipped.copy()
+            skipped[rest[hidden]] = True
+        for frags in cover_chunks(prims.fixed, width, height, skipped):
+            pixel = frags.y * width + frags.x
+            depth = depth_at(z_planes, frags.triangle, frags.x, height - 1 - frags.y) if scene.depth_test else None
+            buffer.draw(pixel, frags.triangle, depth)
     visible = buffer.visible()
     if not len(visible.pixel):
         return result
 
     # The triangles that show somewhere (`shown`, (u,) draw orders) and each fragment's among them.
     shown, local = _compact(visible.triangle, len(prims.source))
-    frags = Fragments(visible.triangle, visible.pixel % width, visible.pixel // width)
+    y, x = np.divmod(visible.pixel, width)
+    frags = Fragments(visible.triangle, x, y)
     src = prims.source[shown]
     use_back = (~front_facing[shown]) & scene.light_model.two_side & scene.lighting
     mu = perspective_weights(barycentric_planes(up_xy(prims.down[shown], height)),

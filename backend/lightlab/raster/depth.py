@@ -77,7 +77,8 @@ class DepthBuffer:
         small = (x_lo <= x_hi) & (y_lo <= y_hi) & (x_hi - x_lo <= 1) & (y_hi - y_lo <= 1)
         ty0, ty1 = np.clip(y_lo, 0, len(tiles) - 1), np.clip(y_hi, 0, len(tiles) - 1)
         tx0, tx1 = np.clip(x_lo, 0, tiles.shape[1] - 1), np.clip(x_hi, 0, tiles.shape[1] - 1)
-        farthest = np.maximum(np.maximum(tiles[ty0, tx0], tiles[ty0, tx1]), np.maximum(tiles[ty1, tx0], tiles[ty1, tx1]))
+        farthest = np.maximum(np.maximum(tiles[ty0, tx0], tiles[ty0, tx1]),
+                              np.maximum(tiles[ty1, tx0], tiles[ty1, tx1]))
         result: NDArray[np.bool_] = small & (nearest > farthest)
         return result
 

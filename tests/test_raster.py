@@ -850,3 +850,37 @@ def test_cover_equals_the_edge_function_rule_pixel_by_pixel(seed: int) -> None:
     got = {(int(t), int(x), int(y)) for t, x, y in zip(frags.triangle, frags.x, frags.y, strict=True)}
     assert len(got) == len(frags.triangle)  # no pixel twice for one triangle
     assert got == _brute_force_cover(fixed, width, height)
+
+
+# ---------------------------------------------------------------- occlusion before coverage, Mesa's chunks
+
+
+def test_hidden_triangles_are_those_behind_every_tile_they_touch() -> None:
+    from lightlab.raster.depth import DepthBuffer
+
+    buffer = DepthBuffer(32, 16, depth_test=True)
+    covered = np.arange(16 * 16)  # the left half drawn at stored depth 1000 (columns 0..15)
+    rows, cols = np.divmod(covered, 16)
+    buffer.draw(rows * 32 + cols, np.zeros(len(covered), dtype=np.int64), np.full(len(covered), 1000))
+    box = (np.array([2, 2, 2, 14, 20]), np.array([9, 9, 9, 17, 25]),  # columns first..last
+           np.array([1, 1, 1, 3, 3]), np.array([6, 6, 6, 6, 6]))  # rows first..last
+    nearest = np.array([1001, 1000, 999, 5000, 5000])
+    # behind the stored depth everywhere it could be: hidden; at the same depth or in front: kept
+    # (an earlier triangle at equal depth would still win); over the undrawn half: kept
+    assert buffer.hidden(nearest, box).tolist() == [True, False, False, False, False]
+
+
+def test_draw_module_chunks_are_segments_of_341_triangles() -> None:
+    from lightlab.raster.primitives import SEGMENT_TRIANGLES, through_pipeline
+
+    m = 1100  # one draw of 1100 triangles over 3300 vertices, each triangle its own vertices
+    corners = np.arange(3 * m).reshape(m, 3)
+    outside = np.zeros(3 * m, dtype=np.bool_)
+    outside[3 * 700] = True  # a vertex of triangle 700: its segment, triangles 682..1022, goes through
+    pipeline = through_pipeline(corners, np.zeros(m, dtype=np.int64), outside)
+    assert np.flatnonzero(pipeline).tolist() == list(range(2 * SEGMENT_TRIANGLES, 3 * SEGMENT_TRIANGLES))
+    # a small draw is fetched whole, as its index range: an unused vertex outside counts too
+    small = np.array([[0, 1, 2], [2, 3, 0]])
+    unused_outside = np.array([False, False, False, False, True, False])
+    assert through_pipeline(np.array([[0, 1, 2], [2, 3, 5]]), np.zeros(2, dtype=np.int64), unused_outside).all()
+    assert not through_pipeline(small, np.zeros(2, dtype=np.int64), unused_outside).any()

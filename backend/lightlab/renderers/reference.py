@@ -170,7 +170,10 @@ def render(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY, *, terms: Colle
     # Without the depth test the buffer keeps no depth; the depth view still shows the visible one's.
     depth = visible.depth if visible.depth is not None else depth_at(z_planes, frags.triangle, frags.x,
                                                                      height - 1 - frags.y)
-    result.image.reshape(-1, 3)[image_pixel] = to_8bit(color)
+    rgb = to_8bit(color)  # (3, f), a channel at a time (numpy writes (f, 3) rows slowly)
+    image = result.image.reshape(-1)
+    for channel in range(3):
+        image[3 * image_pixel + channel] = rgb[channel]
     result.depth.reshape(-1)[image_pixel] = depth / DEPTH_MAX
     result.object_id.reshape(-1)[image_pixel] = tri_object[src][local]
     result.triangle_id.reshape(-1)[image_pixel] = tri_index[src][local]
@@ -190,7 +193,7 @@ def _compact(triangle: NDArray[np.int64], count: int) -> tuple[NDArray[np.int64]
 def _fragment_colors(scene: Scene, drawn: list[LitObject], lights: list[EyeLight], terms: Collection[Term],
                      corners: NDArray[np.int64], group: NDArray[np.int64], use_back: NDArray[np.bool_],
                      local: NDArray[np.int64], omega: F64) -> F64:
-    """The final RGB (f, 3) of the visible fragments.
+    """The final RGB (3, f) of the visible fragments.
 
     corners  : (u, 3) int64 the vertices (into the objects' concatenated arrays) of each shown
                triangle's original triangle
@@ -208,7 +211,7 @@ def _fragment_colors(scene: Scene, drawn: list[LitObject], lights: list[EyeLight
             return _interpolate(np.concatenate(per_vertex), rows, weights)
 
         primary, secondary = _light_fragments(scene, drawn, lights, terms, group[local], use_back[local], at_fragments)
-        return np.clip(primary[:, :3] + secondary, 0.0, 1.0)
+        return np.ascontiguousarray(np.clip(primary[:, :3] + secondary, 0.0, 1.0).T)
 
     # Per vertex, the front and the back: rows 2v and 2v + 1 of (2n, k), the primary RGB and, with a
     # separate specular color, the secondary RGB (k = 6; otherwise the secondary is 0 and k = 3). Each
@@ -239,7 +242,7 @@ def _fragment_colors(scene: Scene, drawn: list[LitObject], lights: list[EyeLight
         color += at[0:k]
         color += at[2 * k:3 * k] * omega[2]
     # The color sum: the secondary (separate specular) color is added after interpolation.
-    rgb: F64 = np.clip(color[:3] + color[3:] if separate else color, 0.0, 1.0).T
+    rgb: F64 = np.clip(color[:3] + color[3:] if separate else color, 0.0, 1.0)
     return rgb
 
 

@@ -35,7 +35,8 @@ class RenderResult:
         """The frame after glClear: the clear color, depth 1, no triangle."""
         h, w = scene.viewport.height, scene.viewport.width
         image = np.empty((h, w, 3), dtype=np.uint8)
-        image[:] = to_8bit(np.asarray(scene.clear_color[:3], dtype=np.float64))
+        for channel, value in enumerate(to_8bit(np.asarray(scene.clear_color[:3], dtype=np.float64))):
+            image[..., channel] = value  # a channel at a time: numpy broadcasts a (3,) row slowly
         return cls(
             image=image,
             depth=np.ones((h, w)),

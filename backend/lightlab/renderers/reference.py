@@ -2,8 +2,13 @@
 
 meshes -> transforms (modelview, normal matrix, light frames) -> lighting per vertex -> clipping
 -> rasterization (coverage, depth, interpolation) -> image. Besides the image it returns the depth
-buffer and which triangle of which object covers each pixel, for the comparison's edge rule and
-the lab's depth view.
+buffer (the 24-bit values, as fractions) and which triangle of which object covers each pixel, for
+the comparison's edge rule and the lab's depth view.
+
+The lighting is float64; every decision Mesa makes in float32 is made in Mesa's float32 arithmetic
+(docs/real-opengl.md): the clip and window positions and the snap (raster/viewport), the clipper
+(raster/clipping), facing and culling (raster/primitives), the depth of each fragment
+(raster/depth) and the spot cone (lighting.spot_cosine32), from Mesa's own matrices (transforms32).
 
 Like the page's term views (`u_terms`, `u_light_set`), it can draw a part of the equation alone:
 `render(scene, terms={"specular"}, lights={1})` is GL_LIGHT1's specular term, clamped as the

@@ -4,7 +4,9 @@
 
 For each size: `reference` and (where Mesa is available) `opengl`, each timed after one warm-up
 frame (context creation and first-draw shader compilation excluded), best and median of
-`--repeat` frames, and the ratio reference / opengl from the same run. Results go to stdout as a
+`--repeat` frames, and the ratio reference / opengl from the same run. Both renderers are called as
+the service calls them (from the scene: each builds its mesh), in a process whose allocator is tuned
+as the render workers' is (`--default-allocator` leaves it alone). Results go to stdout as a
 Markdown table for BENCHMARKS.md.
 """
 
@@ -63,12 +65,15 @@ def timed(fn: Callable[[], Any], repeat: int) -> list[float]:
 
 
 def main() -> None:
-    keep_freed_memory()  # as the render workers run (renderers/allocator.py)
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--triangles", type=int, nargs="+", default=[16000, 100000])
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--default-allocator", action="store_true",
+                        help="leave glibc's allocator as it is (the render workers tune it: renderers/allocator.py)")
     args = parser.parse_args()
-    print(f"python {platform.python_version()}, {platform.machine()}, repeat {args.repeat}\n")
+    tuned = not args.default_allocator and keep_freed_memory()
+    print(f"python {platform.python_version()}, {platform.machine()}, repeat {args.repeat}, "
+          f"allocator {'tuned as the render workers tune it' if tuned else 'glibc defaults'}\n")
     print("| triangles | reference best / median (s) | opengl best / median (s) | ratio (best) |")
     print("|---|---|---|---|")
     for n in args.triangles:

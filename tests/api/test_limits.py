@@ -218,7 +218,7 @@ def test_a_job_over_the_workers_memory_limit_is_422_and_the_worker_is_replaced(
                           objects=[{"mesh": {"primitive": "sphere", "slices": 512, "stacks": 512}}])
         error = assert_error(client.post("/api/render", json=big), 422,
                              contains="more memory than a render worker may use (700 MiB)")
-        assert "too many fragments" in error["message"] and "smaller viewport" in error["message"]
+        assert "too many triangles and pixels" in error["message"] and "smaller viewport" in error["message"]
         assert client.post("/api/render", json=small_scene(title="after")).status_code == 200
         assert client.app.state.lightlab.pool.stats()["failed"] == 1  # type: ignore[attr-defined]
 

@@ -90,12 +90,11 @@ def _job_error(exc: JobFailedError, scene_prefix: str, asset_status: int) -> Api
     if exc.kind == "upload_quota":
         return ApiError(507, exc.message)
     if exc.kind == "memory":
-        # The reference holds every fragment of a frame at once (BENCHMARKS.md, the cost curve): what
-        # counts is the pixels covered, times how many surfaces cover each.
+        # The reference's memory grows with the triangles and the pixels, and is bounded in the
+        # fragments (it covers in chunks; BENCHMARKS.md, the cost curve).
         return ApiError(422, f"{scene_prefix + ': ' if scene_prefix else ''}{exc.message}: the frame has too many "
-                             "fragments (pixels covered, times the surfaces over each other); try a smaller viewport, "
-                             "fewer triangles, or fewer surfaces covering the same pixels", scene_prefix or None,
-                        failure="memory")
+                             "triangles and pixels for it (about 0.6 KiB a triangle and 250 bytes a pixel); try a "
+                             "smaller viewport or fewer triangles", scene_prefix or None, failure="memory")
     if exc.kind == "renderer":
         return ApiError(501, exc.message)
     if exc.kind == "code":

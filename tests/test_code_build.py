@@ -25,6 +25,10 @@ from lightlab.renderers.reference import render
 from lightlab.scene import parse_scene
 
 ROOT = Path(__file__).resolve().parents[1]
+# Not the threshold scenes (tests/conformance/thresholds): there even two programs on one Mesa differ,
+# the C program calling gluLookAt and gluPerspective (GLU computes the view in float, the projection in
+# double) and the opengl renderer loading the same matrices through glMultMatrixd and glFrustum
+# (measured: 6 of the 12 disagree; docs/real-opengl.md).
 SCENES = sorted((ROOT / "tests" / "conformance" / "scenes").glob("*.json")) + sorted(
     p for p in (ROOT / "backend" / "lightlab" / "presets" / "lessons").glob("*.json") if p.name != "course.json")
 # a classic mistake's fix is drawn beside it: its program must build and draw too

@@ -40,7 +40,11 @@ from lightlab.scene import Scene, load_scene, parse_scene
 
 REPO = Path(__file__).resolve().parents[1]
 SCENE_DIR = Path(__file__).resolve().parent / "conformance" / "scenes"
-SCENES = sorted(SCENE_DIR.glob("*.json"))
+# Scenes built to sit on float32 thresholds (a vertex exactly on a spot cone, surfaces one depth step
+# apart, triangles seen edge-on, docs/real-opengl.md): what they show is decided by each
+# implementation's own rounding, so they are checked against Mesa here, and not against the browser.
+THRESHOLD_DIR = SCENE_DIR.parent / "thresholds"
+SCENES = sorted(SCENE_DIR.glob("*.json")) + sorted(THRESHOLD_DIR.glob("*.json"))
 NAME = re.compile(r"^\d{2}-[a-z0-9]+(-[a-z0-9]+)*\.json$")
 
 # Scenes on which Mesa 22.3.6 (llvmpipe) itself departs from the spec, each with the reason; they

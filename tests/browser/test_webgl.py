@@ -27,6 +27,9 @@ from .conftest import FIGURES_KEY, LabPage
 
 ROOT = Path(__file__).resolve().parents[2]
 CORPUS = sorted((ROOT / "tests" / "conformance" / "scenes").glob("*.json"))
+# Scenes on float32 thresholds: each implementation's rounding decides them (docs/real-opengl.md), and
+# the browser's GPU cannot be made to round as Mesa's pipeline does (the reference does, exactly).
+THRESHOLDS = sorted((ROOT / "tests" / "conformance" / "thresholds").glob("*.json"))
 OWN = sorted((Path(__file__).parent / "scenes").glob("*.json"))
 ARTIFACTS = ROOT / "artifacts" / "browser"
 
@@ -53,6 +56,20 @@ def test_scene_agrees_with_reference(lab: LabPage, path: Path, record_property: 
         (out / "heatmap.png").write_bytes(png_bytes(heatmap(reference.image, maps)))
         (out / "figures.json").write_text(json.dumps(result.to_dict(), indent=2) + "\n", encoding="utf-8")
     assert result.agree, f"{path.stem}: {result.summary()} (images in {ARTIFACTS / path.stem})"
+
+
+@pytest.mark.parametrize("path", THRESHOLDS, ids=lambda p: p.stem)
+def test_threshold_scene_differs_only_where_rounding_decides(lab: LabPage, path: Path, record_property: Any) -> None:
+    # A vertex on a spot cone may fall the other way and light its triangles differently, a sliver
+    # may show its other side or be culled by the other test: a few hundred pixels of an image (1311 on
+    # the slivers of 81, 2.2%), never a broken one.
+    data = json.loads(path.read_text(encoding="utf-8"))
+    reference = render(parse_scene(data))
+    lab.load(data)
+    result, _ = compare_maps(reference.image, lab.snapshot(), reference.coverage_id())
+    record_property(FIGURES_KEY, json.dumps({"scene": path.stem, **result.to_dict()}))
+    print(f"{path.stem}: {result.summary()}")
+    assert result.matching_fraction >= 0.97, f"{path.stem}: {result.summary()}"
 
 
 def big_scene() -> dict[str, Any]:

@@ -1,4 +1,4 @@
-"""The four primitives against the spec's formulas, inline meshes, shipped assets and mesh files."""
+"""The four primitives against docs/primitives.md's formulas, inline meshes, shipped assets and mesh files."""
 
 from __future__ import annotations
 
@@ -342,7 +342,7 @@ def test_teapot_uses_the_normals_in_its_file() -> None:
     mesh = build_mesh(scene_with_mesh({"asset": "teapot"}).objects[0].mesh)
     file_normals = obj_vertex_normals((SHIPPED_DIR / "teapot.obj").read_text(encoding="utf-8"))
     assert file_normals.shape == (2592, 3)
-    # the spec: a mesh is vertices with (position, normal); a file that has normals keeps them
+    # docs/primitives.md: a mesh is vertices with (position, normal); a file that has normals keeps them
     np.testing.assert_allclose(mesh.normals, file_normals, atol=1e-6)
 
 

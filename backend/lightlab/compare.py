@@ -1,4 +1,4 @@
-"""The spec's comparison of two images of one scene, with its figures and a diff heatmap.
+"""The lab's comparison of two images of one scene (docs/rasterization.md), with its figures and a diff heatmap.
 
 A pixel p of A *matches* B when some pixel q in the 3x3 neighborhood of p in B differs from A(p)
 by at most 3/255 in every channel. Two renders **agree** when at least 99.9% of the pixels of
@@ -67,7 +67,7 @@ def interior(coverage_id: NDArray[np.int64]) -> NDArray[np.bool_]:
 
 @dataclass(frozen=True)
 class Comparison:
-    """The figures of one comparison; `agree` is the spec's verdict."""
+    """The figures of one comparison; `agree` is the verdict."""
 
     agree: bool
     width: int
@@ -125,7 +125,7 @@ def compare_maps(
 
     coverage_id : (H, W) int64 the reference renderer's triangle-id buffer (-1 = no triangle).
                   Without it every pixel counts as inside a triangle, the strictest reading.
-    tolerance, min_matching : the spec's 3/255 and 99.9% unless an exercise loosens them (the
+    tolerance, min_matching : the rule's 3/255 and 99.9% unless an exercise loosens them (the
                   interior rule, no non-matching pixel inside a triangle, holds whatever they are).
     """
     if reference.shape != other.shape:

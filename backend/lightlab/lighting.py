@@ -6,8 +6,9 @@
     diffuse  = (n . L)+ * d_cm * d_cl
     specular = f * (n . h)+^s * s_cm * s_cl,   f = 1 where n . L > 0, else 0
 
-Each term is a function named as in the spec. The same functions light vertices (Gouraud) and
-pixels (the `per_fragment_lighting` extension): every array is `(n, k)` over n points.
+Each term is a function named as in docs/lighting.md (and in the GLSL and TypeScript mirrors). The
+same functions light vertices (Gouraud) and pixels (the `per_fragment_lighting` extension): every
+array is `(n, k)` over n points.
 
 A part of the equation can be drawn alone, as the page's views do (`u_terms`, `u_light_set` in
 frontend/src/gl/chunks): `terms` names the parts kept (TERMS), `lights` the GL_LIGHTi counted;
@@ -191,7 +192,7 @@ def spot_effect(light: EyeLight, L: F64, eye32: NDArray[np.float32] | None = Non
 
     Inside means cos(cutoff) < t, strictly, with Mesa's float32 cos(cutoff) (the C library's cosf: for
     60 degrees 0.49999997, not 0.5), so a vertex exactly on the cone is outside and cutoff 0 lights
-    nothing (the spec's "0 where t < cos(cutoff)" would light it; Mesa's SLT does not). Given
+    nothing ("0 where t < cos(cutoff)", read literally, would light it; Mesa's SLT does not). Given
     `eye32`, the vertices' eye positions (n, 3) float32 as Mesa's vertex program computes them, t is
     computed for the decision as that program does (`spot_cosine32`): on a cone that round numbers
     put vertices exactly on, float32 and float64 fall on different sides. t^exponent itself is the

@@ -18,7 +18,7 @@ const SCENE = { format: 'lightlab-scene/1', viewport: { width: 8, height: 4 }, l
 afterEach(() => { vi.unstubAllGlobals(); });
 
 describe('the verdict', () => {
-  it('follows the spec: at least 99.9% matching and none inside a triangle', () => {
+  it('follows the rule: at least 99.9% matching and none inside a triangle', () => {
     expect(agrees(AGREEING)).toBe(true);
     expect(agrees({ ...AGREEING, matching_fraction: 0.999 })).toBe(true);
     expect(agrees({ ...AGREEING, matching_fraction: 0.99899 })).toBe(false);
@@ -27,7 +27,7 @@ describe('the verdict', () => {
 
   it('says why two renders disagree', () => {
     expect(verdictText(AGREEING, 'the reference renderer')).toEqual({ agree: true, headline: 'agree',
-      detail: 'The canvas and the reference renderer draw the same image, by the spec\'s rule.' });
+      detail: 'The canvas and the reference renderer draw the same image, by the lab\'s rule.' });
     const bad = verdictText({ ...AGREEING, agree: false, matching_fraction: 0.95, non_matching_inside: 1 }, 'X');
     expect(bad.headline).toBe('disagree');
     expect(bad.detail).toBe('The canvas and X differ: only 95.000% of the pixels match (99.900% needed); '
@@ -54,7 +54,7 @@ describe('the figures as text', () => {
     expect(formatPsnr(null)).toBe('∞ (identical images)');
   });
 
-  it('list the spec\'s figures in order, flagging the ones that break the rule', () => {
+  it('list the figures in order, flagging the ones that break the rule', () => {
     const rows = figureRows(AGREEING);
     expect(rows.map((r) => [r.key, r.value])).toEqual([
       ['matching', '99.992%'], ['inside', '0'], ['max', '1 / 255'], ['mae', '0.004 / 255'], ['psnr', '53.4 dB'],

@@ -3,7 +3,7 @@ import * as mirror from '../src/lighting';
 import * as chunks from '../src/gl/chunks/lighting';
 import { shaderSource, variantFor, VARIANTS } from '../src/gl/shaders';
 
-/** The lighting terms, named as in the spec, in the TypeScript mirror and in GLSL alike. */
+/** The lighting terms, named as in docs/lighting.md, in the TypeScript mirror and in GLSL alike. */
 const TERMS = ['vertexToLight', 'attenuation', 'spotEffect', 'halfVector', 'ambientTerm', 'diffuseTerm',
   'specularTerm', 'sceneColor', 'lightPoint'] as const;
 

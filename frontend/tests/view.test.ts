@@ -12,7 +12,7 @@ const sub = (a: Vec3, b: Vec3): Vec3 => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
 const len = (a: readonly number[]): number => Math.hypot(...a);
 const dot = (a: Vec3, b: Vec3): number => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 
-/** Where eye-space `p` lands on the image, by the spec's formulas (row 0 at the top). */
+/** Where eye-space `p` lands on the image, by the formulas of docs/rasterization.md (row 0 at the top). */
 function windowOf(s: FilledScene, p: Vec3): [number, number] {
   const [x, y, , w] = transformPoint(projectionMatrix(s), [p[0], p[1], p[2], 1]);
   return [((x / w + 1) * s.viewport.width) / 2, s.viewport.height - ((y / w + 1) * s.viewport.height) / 2];

@@ -1,4 +1,4 @@
-"""POST /api/compare: an image against the server's render, with the spec's figures and a heatmap."""
+"""POST /api/compare: an image against the server's render, with the comparison's figures and a heatmap."""
 
 from __future__ import annotations
 

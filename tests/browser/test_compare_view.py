@@ -1,7 +1,7 @@
 """The page's "Compare with reference" view and the lesson text, as a student meets them.
 
 The view shows the canvas (its drawing buffer), the service's render of the same scene and the diff
-heatmap side by side at one pixel size, with the spec's verdict and figures; it compares on Refresh
+heatmap side by side at one pixel size, with the verdict and figures; it compares on Refresh
 only, turns stale when the scene changes, and shows the service's own message when it refuses (the
 opengl renderer and `per_fragment_lighting`) or cannot be reached. A preset's description is shown
 near the title.

@@ -49,7 +49,7 @@ def test_a_worker_killed_mid_job_gives_a_clear_error_and_is_replaced(render_lab:
     assert not request.is_alive()
 
     response = answer["killed"]
-    error = error_of(response, 503)  # the contract (notes/hostile-contract.md): 503 with Retry-After
+    error = error_of(response, 503)  # docs/limits.md: 503 with Retry-After
     assert int(response.headers["Retry-After"]) > 0
     assert "died" in error["message"], error
 

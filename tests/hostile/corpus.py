@@ -3,7 +3,7 @@
 Every case says what it sends (method, path, headers, body; a Content-Length that lies, chunks, a body
 cut short) and what must come back: a status out of a set, and words the error's message must hold,
 naming the problem. A word may be `a|b`: either will do (case does not matter). The statuses are 4xx
-(413/429/503/507 where the contract, /work/notes/hostile-contract.md, says so); a few cases whose input is
+(413/429/503/507 where docs/limits.md says so); a few cases whose input is
 odd but harmless (a 16-bit PNG of the right size, a path in an upload's file name, which the service
 never uses) may also succeed. None may answer 500.
 

@@ -44,7 +44,7 @@ from .tokens import AuthFailures, resolve_instructor_token
 log = logging.getLogger("lightlab.api")
 
 DESCRIPTION = """\
-The Lighting Lab service: draws scenes of the lab's format (`shared/spec/scene-format.md`) with the
+The Lighting Lab service: draws scenes of the lab's format (`docs/scene-format.md` in the repository) with the
 `reference` and `opengl` renderers (and `pyrender`, physically based, for then and now), keeps the
 lessons in the course's order and the instructors' presets, keeps exercises and their attempts and
 checks a student's image against an exercise's target with feedback, stores uploaded meshes and

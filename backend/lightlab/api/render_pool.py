@@ -66,7 +66,7 @@ class RenderJob:
 class CompareJob:
     """Compare an image with the scene drawn by `renderer`: answers (figures dict, heatmap PNG bytes).
 
-    `tolerance` and `min_matching` are the spec's unless an exercise loosens them.
+    `tolerance` and `min_matching` are the lab's rule (compare.py) unless an exercise loosens them.
     """
 
     scene_json: str

@@ -211,10 +211,10 @@ class MeshData(MeshInfo):
 
 
 class CompareResult(BaseModel):
-    """The spec's comparison figures of the uploaded image against the server's render."""
+    """The comparison's figures (docs/rasterization.md) of the uploaded image against the server's render."""
 
     renderer: str = Field(description="the renderer the uploaded image was compared with")
-    agree: bool = Field(description="the spec's verdict")
+    agree: bool = Field(description="the verdict by the lab's rule (docs/rasterization.md)")
     width: int
     height: int
     matching_fraction: float = Field(description="the smaller of the two directions")

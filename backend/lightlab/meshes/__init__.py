@@ -1,4 +1,4 @@
-"""Meshes: the spec's primitives, inline data and mesh files (shipped assets and uploads)."""
+"""Meshes: the primitives (docs/primitives.md), inline data and mesh files (shipped assets and uploads)."""
 
 from .assets import DEFAULT_LIBRARY, AssetError, AssetLibrary, load_mesh_file
 from .build import build_mesh, scene_triangles

@@ -38,7 +38,7 @@ def build_mesh(spec: MeshSpecType, assets: AssetLibrary = DEFAULT_LIBRARY, path:
 
 
 def scene_triangles(spec: MeshSpecType, triangles_of: Callable[[str], int]) -> int:
-    """Triangles `build_mesh(spec)` makes, without making them (the spec's generation rules);
+    """Triangles `build_mesh(spec)` makes, without making them (the generation rules of docs/primitives.md);
     `triangles_of(name)` answers an asset's count (raising AssetError for an unknown one)."""
     if isinstance(spec, SphereMesh):
         return 2 * spec.slices * (spec.stacks - 1)  # the pole rows emit one triangle per cell

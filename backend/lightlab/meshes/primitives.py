@@ -1,7 +1,7 @@
-"""The four primitives, generated exactly as the spec says so every renderer draws the same vertices.
+"""The four primitives, generated exactly as docs/primitives.md says so every renderer draws the same vertices.
 
 Each generator is vectorized over the (i, j) grid; the vertex index formulas and the triangle
-emission order are the spec's, line for line.
+emission order are those of docs/primitives.md, line for line.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ def sphere(radius: float = 1.0, slices: int = 32, stacks: int = 16) -> Mesh:
     row = np.arange(stacks)[:, None, None]
     emit_first = np.broadcast_to(row != 0, (*first.shape[:2], 1))
     emit_second = np.broadcast_to(row != stacks - 1, (*second.shape[:2], 1))
-    # Per cell, in the spec's order: first then second; drop what a pole cell does not emit.
+    # Per cell, in the documented order: first then second; drop what a pole cell does not emit.
     both = np.stack([first, second], axis=2)  # (stacks, slices, 2, 3)
     keep = np.concatenate([emit_first, emit_second], axis=-1)  # (stacks, slices, 2)
     indices = both[keep].astype(np.int64)

@@ -6,7 +6,7 @@ window coordinates; coverage is decided with exact int64 edge functions at pixel
 (x + 0.5, y + 0.5).
 A center exactly on an edge belongs to the triangle for which that edge is a *left* edge (the
 interior on its +x side) or a *bottom* edge (horizontal, interior above it in y-up window
-coordinates). That is what Mesa's llvmpipe does (measured); the spec says "top-left rule",
+coordinates). That is what Mesa's llvmpipe does (measured); texts call it the "top-left rule",
 which is this rule read in the y-down coordinates of the buffer's memory (row 0 = y_w 0). Seen in
 the image, whose row 0 is the top, the owned edges are the left and the bottom ones.
 

@@ -1,5 +1,5 @@
 /**
- * `window.lightlab`, the automation interface of the spec, for links, tests and benchmarks:
+ * `window.lightlab`, the automation interface (docs/automation.md), for links, tests and benchmarks:
  * `ready`, `loadScene(scene)`, `getScene()`, `snapshot()`, plus `stats` (the GPU work counters) and
  * `benchmark(...)` (frame times).
  */

@@ -1,7 +1,7 @@
 /**
  * The "Compare with reference" view: the canvas as drawn (its drawing buffer, through the lab's
  * snapshot), the service's render of the same scene (the reference renderer, or Mesa's opengl where
- * the scene allows) and the diff heatmap, side by side at the same pixel size, with the spec's
+ * the scene allows) and the diff heatmap, side by side at the same pixel size, with the lab's
  * verdict, the figures and a legend of the heatmap's colors.
  *
  * It compares on demand only (Refresh): a scene change after a comparison marks it stale, and

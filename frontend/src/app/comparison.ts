@@ -1,5 +1,5 @@
 /**
- * The spec's comparison of the canvas with the service's render of the same scene: the requests
+ * The lab's comparison (docs/rasterization.md) of the canvas with the service's render of the same scene: the requests
  * (`POST /api/render?renderer=...` for the service's image, `POST /api/compare` with the scene and
  * the canvas's PNG for the figures and the heatmap), the verdict rule and the figures as text.
  *
@@ -65,7 +65,7 @@ export function parseCompareResult(body: unknown): CompareResult {
   return o as unknown as CompareResult;
 }
 
-/** The spec's verdict on the figures. */
+/** The comparison's verdict on the figures. */
 export function agrees(f: Figures): boolean {
   return f.matching_fraction >= MIN_MATCHING && f.non_matching_inside === 0;
 }
@@ -85,7 +85,7 @@ export function verdictText(f: Figures, against: string): { agree: boolean; head
     reasons.push(`${n.toLocaleString('en')} non-matching pixel${n === 1 ? ' lies' : 's lie'} inside triangles`);
   }
   let detail = agree
-    ? `The canvas and ${against} draw the same image, by the spec's rule.`
+    ? `The canvas and ${against} draw the same image, by the lab's rule.`
     : `The canvas and ${against} differ: ${reasons.join('; ')}.`;
   if (f.agree !== agree) detail += ` (The service's verdict was ${f.agree ? 'agree' : 'disagree'}.)`;
   return { agree, headline: agree ? 'agree' : 'disagree', detail };

@@ -1,7 +1,7 @@
 /**
  * Exercises (issue 12): an instructor's start scene, a target drawn by the reference renderer, and
  * the few parameters the student may change to make the one look like the other. This module is
- * the page's side of the contract (/work/notes/exercise-contract.md) without the DOM: the API calls,
+ * the page's side of the exercises (README.md, "Exercises in the page") without the DOM: the API calls,
  * the lock on every other path of the scene (the service refuses a locked change too, with the same
  * words), the paths that differ between two scenes and the paths a scene has, the feedback and the
  * figures in words, the student's name for the tab, and how the target and the canvas share the frame.

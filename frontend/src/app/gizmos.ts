@@ -7,7 +7,7 @@
  * Everything is placed with exactly the transforms the lighting uses: each light by `placeLight`
  * (the modelview of its frame at the glLight call), vertices by view x T(transform), normals by
  * the normal matrix with GL_NORMALIZE / GL_RESCALE_NORMAL applied, then the projection and the
- * viewport transform of the spec. Segments are clipped against the near plane in eye space, so a
+ * viewport transform (docs/rasterization.md). Segments are clipped against the near plane in eye space, so a
  * light behind the viewer draws nothing rather than something mirrored.
  */
 import { placeLight } from '../lighting';

@@ -136,7 +136,7 @@ export function materialTerms(
   return mat;
 }
 
-// ---------------------------------------------------------------- the terms, named as in the spec
+// ---------------------------------------------------------------- the terms, named as in docs/lighting.md
 
 /**
  * L, the unit vector from the point to the light, and the distance d (null for a directional

@@ -1,5 +1,5 @@
 /**
- * The four primitives, generated exactly as the spec says (backend: meshes/primitives.py), so that
+ * The four primitives, generated exactly as docs/primitives.md says (backend: meshes/primitives.py), so that
  * every renderer draws the same vertices in the same order; tests/vectors/primitives.json locks
  * them to the Python generators. The arithmetic is written in the same order as numpy evaluates it.
  */

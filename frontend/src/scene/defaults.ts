@@ -1,5 +1,5 @@
 /**
- * The spec's defaults, in one place: the `default`s of the committed JSON Schema. A missing field
+ * The scene format's defaults (docs/scene-format.md), in one place: the `default`s of the committed JSON Schema. A missing field
  * takes its schema default; a missing object takes its model's defaults (`{}` filled in); a missing
  * list is empty; a union takes the member an empty object selects (the perspective camera). The one
  * default the schema cannot state is by index: GL_LIGHT0 is white, the others black

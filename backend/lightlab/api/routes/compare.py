@@ -69,7 +69,7 @@ def _check_png(data: bytes, width: int, height: int) -> None:
     openapi_extra=COMPARE_BODY,
 )
 async def compare(request: Request, state: StateDep) -> CompareResult:
-    """The spec's comparison of `image` against the scene drawn by `renderer`, with the reference
+    """The lab's comparison (docs/rasterization.md) of `image` against the scene drawn by `renderer`, with the reference
     renderer's triangle-id buffer deciding which differences lie on edges, and a diff heatmap."""
     settings = state.settings
     async with read_form(request, expected='a "scene" field (JSON) and an "image" part (PNG)',

@@ -21,7 +21,7 @@ DrawRenderer = Literal["reference", "opengl", "pyrender"]  # pyrender: the "then
 SCENE_BODY = {
     "requestBody": {
         "required": True,
-        "description": "A scene in the lab's format (`shared/spec/scene-format.md`)",
+        "description": "A scene in the lab's format (`docs/scene-format.md` in the repository)",
         "content": {"application/json": {"schema": {"$ref": SCENE_REF}}},
     }
 }

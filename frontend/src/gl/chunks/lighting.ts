@@ -1,5 +1,5 @@
 /**
- * The lighting equation, one chunk per term, named as in the spec. Each function corresponds line by
+ * The lighting equation, one chunk per term, named as in docs/lighting.md. Each function corresponds line by
  * line to its namesake in src/lighting/equation.ts (the float64 mirror the unit tests check against
  * the Python reference).
  */

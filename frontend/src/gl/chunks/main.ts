@@ -68,7 +68,7 @@ void main() {
 
 /**
  * The rasterizer interpolates from vertex positions snapped to its subpixel grid (SwiftShader: 1/16
- * pixel), the spec from the exact ones. The clip position, interpolated like every attribute, says
+ * pixel), the reference from the exact ones. The clip position, interpolated like every attribute, says
  * which point q of the exact triangle the interpolated values belong to; one step along the
  * attribute's screen-space gradient carries them from q to the pixel center p.
  */

@@ -5,8 +5,9 @@
 //   generateTypes()             the text it would write (the staleness test compares the two)
 //
 // json-schema-to-typescript reads draft-07, so the draft 2020-12 tuple keyword `prefixItems` is
-// rewritten to draft-07's array-form `items` first, and property titles are dropped so that each
-// property is typed inline instead of as an alias named after its title.
+// rewritten to draft-07's array-form `items` first, property titles are dropped so that each
+// property is typed inline instead of as an alias named after its title, and a property's `$ref`
+// with a description becomes an `allOf` of that `$ref` (see toDraft07).
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -26,6 +27,12 @@ const BANNER = `/* eslint-disable */
 export function toDraft07(node, isProperty = false) {
   if (Array.isArray(node)) return node.map((n) => toDraft07(n));
   if (node === null || typeof node !== 'object') return node;
+  if (isProperty && node.$ref !== undefined && node.description !== undefined) {
+    // A $ref with a sibling description would be dereferenced into a second copy of the model's
+    // interface (`Material1`); an allOf of the one $ref keeps the interface and the doc comment.
+    const rest = Object.fromEntries(Object.entries(node).filter(([key]) => key !== '$ref' && key !== 'title'));
+    return { ...toDraft07(rest), allOf: [{ $ref: node.$ref }] };
+  }
   const out = {};
   for (const [key, value] of Object.entries(node)) {
     if (key === 'title' && isProperty) continue;

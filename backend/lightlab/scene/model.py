@@ -1,8 +1,13 @@
 """The scene format, version 1, as pydantic models: the one source of truth.
 
-Every default and range of `shared/spec/scene-format.md` is written here once. The JSON Schema
-(`lightlab schema`, committed as `frontend/src/scene/scene.schema.json`) is generated from these
-models, and the browser's TypeScript types are generated from that schema.
+Every default and range of the format is written here once, each field with its description (what
+it is, the OpenGL call it stands for, its range). The JSON Schema (`lightlab schema`, committed as
+`frontend/src/scene/scene.schema.json`) is generated from these models, the browser's TypeScript
+types from that schema, and the field reference in `docs/scene-format.md` by
+`scripts/gen_scene_docs.py`; the service's OpenAPI document carries the same schema.
+
+A description that stands for an OpenGL call starts with the call in backticks and a colon
+(`` `glLightf(GL_LIGHTi, GL_SPOT_CUTOFF, c)`: ... ``); the docs generator reads the call from there.
 
 Validation runs in pydantic's strict JSON mode: no coercion ("2" is not a number, 2.0 is not an
 integer), unknown fields, NaN and Infinity are errors. Ranges are checked by `Range` so that the
@@ -128,7 +133,10 @@ class Strict(BaseModel):
 
 
 class Translate(Strict):
-    translate: Vec3 = Field(description="glTranslatef(x, y, z)")
+    """A translation, one step of a `transform` list."""
+
+    translate: Vec3 = Field(description="`glTranslatef(x, y, z)`: moves by [x, y, z], in the units of the current "
+                                        "coordinates.")
 
 
 def _check_axis(v: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
@@ -138,13 +146,21 @@ def _check_axis(v: tuple[float, float, float, float]) -> tuple[float, float, flo
 
 
 class Rotate(Strict):
+    """A rotation, one step of a `transform` list."""
+
     rotate: Annotated[tuple[float, float, float, float], AfterValidator(_check_axis)] = Field(
-        description="glRotatef(angle_degrees, x, y, z)"
+        description="`glRotatef(angle, x, y, z)`: [angle, x, y, z], a rotation by `angle` degrees, counter-clockwise "
+                    "as seen from the tip of the axis [x, y, z] looking toward the origin; the axis is normalized and "
+                    "must not be all 0."
     )
 
 
 class Scale(Strict):
-    scale: Vec3 = Field(description="glScalef(x, y, z)")
+    """A scaling, one step of a `transform` list."""
+
+    scale: Vec3 = Field(description="`glScalef(x, y, z)`: scales by x, y and z along the axes. A non-uniform scale "
+                                    "changes the length of the normals too (see `normalize` and `rescale_normal`); a "
+                                    "negative factor mirrors the geometry.")
 
 
 def _op_kind(v: Any) -> str | None:
@@ -171,9 +187,15 @@ Transform = list[TransformOp]
 
 
 class _CameraBase(Strict):
-    eye: Vec3 = (0.0, 0.0, 5.0)
-    center: Vec3 = (0.0, 0.0, 0.0)
-    up: Vec3 = (0.0, 1.0, 0.0)
+    """The view both cameras share: gluLookAt(eye, center, up)."""
+
+    eye: Vec3 = Field((0.0, 0.0, 5.0), description="`gluLookAt(eye, center, up)`: where the camera is, in world "
+                                                  "coordinates.")
+    center: Vec3 = Field((0.0, 0.0, 0.0), description="`gluLookAt(eye, center, up)`: the point the camera looks at, "
+                                                     "in world coordinates; must differ from `eye`.")
+    up: Vec3 = Field((0.0, 1.0, 0.0), description="`gluLookAt(eye, center, up)`: the direction that is up in the "
+                                                 "image; must not be 0 or parallel to the view direction "
+                                                 "(center - eye). It need not be perpendicular to it.")
 
     @model_validator(mode="after")
     def _check_look_at(self) -> _CameraBase:
@@ -191,10 +213,16 @@ class _CameraBase(Strict):
 class PerspectiveCamera(_CameraBase):
     """gluPerspective(fovy, width/height, near, far) after gluLookAt(eye, center, up)."""
 
-    projection: Literal["perspective"] = "perspective"
-    fovy: Annotated[float, Range(0, 180, lo_open=True, hi_open=True)] = 45.0
-    near: Positive = 0.1
-    far: Positive = 100.0
+    projection: Literal["perspective"] = Field("perspective", description="Which projection: \"perspective\" "
+                                                                          "(may be left out) or \"ortho\".")
+    fovy: Annotated[float, Range(0, 180, lo_open=True, hi_open=True)] = Field(
+        45.0, description="`gluPerspective(fovy, aspect, near, far)`: the vertical field of view, in degrees; the "
+                          "aspect is the viewport's width / height.")
+    near: Positive = Field(0.1, description="`gluPerspective(fovy, aspect, near, far)`: the distance from the eye "
+                                            "to the near clipping plane; nearer geometry is clipped. A small near "
+                                            "wastes depth precision.")
+    far: Positive = Field(100.0, description="`gluPerspective(fovy, aspect, near, far)`: the distance from the eye "
+                                             "to the far clipping plane; must be greater than `near`.")
 
     @model_validator(mode="after")
     def _check_depth_range(self) -> PerspectiveCamera:
@@ -206,13 +234,19 @@ class PerspectiveCamera(_CameraBase):
 class OrthoCamera(_CameraBase):
     """glOrtho(left, right, bottom, top, near, far) after gluLookAt(eye, center, up)."""
 
-    projection: Literal["ortho"]
-    left: float = -2.0
-    right: float = 2.0
-    bottom: float = -2.0
-    top: float = 2.0
-    near: float = -10.0
-    far: float = 10.0
+    projection: Literal["ortho"] = Field(description="Which projection: \"ortho\" (required for this camera).")
+    left: float = Field(-2.0, description="`glOrtho(left, right, bottom, top, near, far)`: the x of the left "
+                                          "clipping plane, in eye coordinates.")
+    right: float = Field(2.0, description="`glOrtho(left, right, bottom, top, near, far)`: the x of the right "
+                                          "clipping plane, in eye coordinates; must differ from `left`.")
+    bottom: float = Field(-2.0, description="`glOrtho(left, right, bottom, top, near, far)`: the y of the bottom "
+                                            "clipping plane, in eye coordinates.")
+    top: float = Field(2.0, description="`glOrtho(left, right, bottom, top, near, far)`: the y of the top clipping "
+                                        "plane, in eye coordinates; must differ from `bottom`.")
+    near: float = Field(-10.0, description="`glOrtho(left, right, bottom, top, near, far)`: the distance to the near "
+                                           "clipping plane along the view direction; negative is behind the eye.")
+    far: float = Field(10.0, description="`glOrtho(left, right, bottom, top, near, far)`: the distance to the far "
+                                         "clipping plane along the view direction; must differ from `near`.")
 
     @model_validator(mode="after")
     def _check_extent(self) -> OrthoCamera:
@@ -242,17 +276,30 @@ Camera = Annotated[
 
 
 class Viewport(Strict):
-    width: Annotated[int, Range(1, MAX_VIEWPORT)] = 512
-    height: Annotated[int, Range(1, MAX_VIEWPORT)] = 512
+    """glViewport(0, 0, width, height): the size of the image, in pixels."""
+
+    width: Annotated[int, Range(1, MAX_VIEWPORT)] = Field(
+        512, description="`glViewport(0, 0, width, height)`: the image's width in pixels.")
+    height: Annotated[int, Range(1, MAX_VIEWPORT)] = Field(
+        512, description="`glViewport(0, 0, width, height)`: the image's height in pixels.")
 
 
 class LightModel(Strict):
-    """glLightModel."""
+    """glLightModel: the lighting state that is not one light's; defaults are OpenGL's."""
 
-    ambient: RGBA = (0.2, 0.2, 0.2, 1.0)
-    local_viewer: bool = False
-    two_side: bool = False
-    color_control: Literal["single_color", "separate_specular_color"] = "single_color"
+    ambient: RGBA = Field((0.2, 0.2, 0.2, 1.0), description=(
+        "`glLightModelfv(GL_LIGHT_MODEL_AMBIENT, rgba)`: the global ambient light a_cs, multiplied by the material's "
+        "ambient and added to every lit point whatever the lights."))
+    local_viewer: bool = Field(False, description=(
+        "`glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, b)`: true: the specular half vector uses the direction from each "
+        "point to the eye; false: the direction to the eye is taken as +z (eye coordinates) at every point, as if "
+        "the eye were infinitely far away."))
+    two_side: bool = Field(False, description=(
+        "`glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, b)`: true: back faces are lit with the back material and the "
+        "reversed normal; false: both sides are lit as the front, with the normal as given."))
+    color_control: Literal["single_color", "separate_specular_color"] = Field("single_color", description=(
+        "`glLightModeli(GL_LIGHT_MODEL_COLOR_CONTROL, mode)`: GL_SINGLE_COLOR adds the specular term into the one "
+        "color; GL_SEPARATE_SPECULAR_COLOR keeps it as a secondary color, clamped on its own and added after."))
 
 
 Face = Literal["front", "back", "front_and_back"]
@@ -262,8 +309,12 @@ ColorMaterialMode = Literal["emission", "ambient", "diffuse", "specular", "ambie
 class ColorMaterial(Strict):
     """glEnable(GL_COLOR_MATERIAL) + glColorMaterial(face, mode); defaults are OpenGL's."""
 
-    face: Face = "front_and_back"
-    mode: ColorMaterialMode = "ambient_and_diffuse"
+    face: Face = Field("front_and_back", description=(
+        "`glColorMaterial(face, mode)`: which side's material follows the vertex color (GL_FRONT, GL_BACK or "
+        "GL_FRONT_AND_BACK)."))
+    mode: ColorMaterialMode = Field("ambient_and_diffuse", description=(
+        "`glColorMaterial(face, mode)`: which material color the vertex color replaces (GL_EMISSION, GL_AMBIENT, "
+        "GL_DIFFUSE, GL_SPECULAR or GL_AMBIENT_AND_DIFFUSE)."))
 
 
 WHITE: RGBA = (1.0, 1.0, 1.0, 1.0)
@@ -271,21 +322,56 @@ BLACK: RGBA = (0.0, 0.0, 0.0, 1.0)
 
 
 class Light(Strict):
-    """GL_LIGHTi. `diffuse` and `specular` default by index (white for light 0, black else)."""
+    """GL_LIGHTi, i its index in `lights`. `diffuse` and `specular` default by index (white for light 0,
+    black else), as in OpenGL; every other default is OpenGL's too."""
 
-    enabled: bool = True
-    ambient: RGBA = BLACK
-    diffuse: RGBA | None = Field(default=None, description="default [1,1,1,1] for light 0, else [0,0,0,1]")
-    specular: RGBA | None = Field(default=None, description="default [1,1,1,1] for light 0, else [0,0,0,1]")
-    position: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 0.0)
-    spot_direction: NonZeroVec3 = (0.0, 0.0, -1.0)
-    spot_exponent: Exponent = 0.0
-    spot_cutoff: SpotCutoff = 180.0
-    constant_attenuation: NonNegative = 1.0
-    linear_attenuation: NonNegative = 0.0
-    quadratic_attenuation: NonNegative = 0.0
-    frame: Literal["world", "eye", "model"] = "world"
-    transform: Transform = Field(default_factory=list, description='only with frame "model"')
+    enabled: bool = Field(True, description=(
+        "`glEnable(GL_LIGHTi)`: whether the light counts; a disabled light keeps its settings and adds nothing."))
+    ambient: RGBA = Field(BLACK, description=(
+        "`glLightfv(GL_LIGHTi, GL_AMBIENT, rgba)`: the light's ambient color a_cl, multiplied by the material's "
+        "ambient; it reaches every point, lit side or not (still attenuated and spotted)."))
+    diffuse: RGBA | None = Field(default=None, description=(
+        "`glLightfv(GL_LIGHTi, GL_DIFFUSE, rgba)`: the light's diffuse color d_cl, multiplied by the material's "
+        "diffuse and by n.L. Left out or null: OpenGL's default for the index, [1,1,1,1] for light 0, else "
+        "[0,0,0,1]."))
+    specular: RGBA | None = Field(default=None, description=(
+        "`glLightfv(GL_LIGHTi, GL_SPECULAR, rgba)`: the light's specular color s_cl, multiplied by the material's "
+        "specular and by (n.h)^shininess. Left out or null: OpenGL's default for the index, [1,1,1,1] for light 0, "
+        "else [0,0,0,1]."))
+    position: tuple[float, float, float, float] = Field((0.0, 0.0, 1.0, 0.0), description=(
+        "`glLightfv(GL_LIGHTi, GL_POSITION, xyzw)`: transformed by the modelview of `frame`. w = 0: a directional "
+        "light shining from the direction [x, y, z], never attenuated; else a positional light at [x/w, y/w, z/w]. "
+        "The default, [0, 0, 1, 0], shines from +z toward -z."))
+    spot_direction: NonZeroVec3 = Field((0.0, 0.0, -1.0), description=(
+        "`glLightfv(GL_LIGHTi, GL_SPOT_DIRECTION, xyz)`: the axis of the spot cone, transformed by the modelview of "
+        "`frame` (without its translation) and normalized; must not be all 0. Used only when `spot_cutoff` is not "
+        "180."))
+    spot_exponent: Exponent = Field(0.0, description=(
+        "`glLightf(GL_LIGHTi, GL_SPOT_EXPONENT, e)`: how the light falls off from the cone's axis: the spot factor is "
+        "t^e, t the cosine of the angle between the axis and the direction from the light to the point. 0: even "
+        "across the cone."))
+    spot_cutoff: SpotCutoff = Field(180.0, description=(
+        "`glLightf(GL_LIGHTi, GL_SPOT_CUTOFF, c)`: the cone's half-angle in degrees; a point is lit only strictly "
+        "inside it (as in Mesa, so 0 lights nothing). 180, the default: no spot, light in every direction. "
+        "Directional lights can be spots too."))
+    constant_attenuation: NonNegative = Field(1.0, description=(
+        "`glLightf(GL_LIGHTi, GL_CONSTANT_ATTENUATION, kc)`: kc in att = 1 / (kc + kl d + kq d^2), d the distance "
+        "from the light in eye coordinates; positional lights only. The three may not all be 0."))
+    linear_attenuation: NonNegative = Field(0.0, description=(
+        "`glLightf(GL_LIGHTi, GL_LINEAR_ATTENUATION, kl)`: kl in att = 1 / (kc + kl d + kq d^2); positional "
+        "lights only."))
+    quadratic_attenuation: NonNegative = Field(0.0, description=(
+        "`glLightf(GL_LIGHTi, GL_QUADRATIC_ATTENUATION, kq)`: kq in att = 1 / (kc + kl d + kq d^2); positional "
+        "lights only. The error for three zero coefficients names this field."))
+    frame: Literal["world", "eye", "model"] = Field("world", description=(
+        "`glLightfv(GL_LIGHTi, GL_POSITION / GL_SPOT_DIRECTION)`: the modelview current at those calls (the lab's "
+        "name for where they are made): \"eye\", the identity, before gluLookAt: the light moves with the camera; "
+        "\"world\", after gluLookAt: the light stays put in the scene; \"model\", after gluLookAt and the "
+        "light's own `transform`."))
+    transform: Transform = Field(default_factory=list, description=(
+        '`glTranslatef` / `glRotatef` / `glScalef`: the light\'s own modelling transform, only with frame "model": '
+        "issued after gluLookAt inside glPushMatrix / glPopMatrix, in array order (the last step acts on the "
+        "position first)."))
 
     @model_validator(mode="after")
     def _check(self) -> Light:
@@ -307,24 +393,40 @@ class Light(Strict):
 
 
 class MaterialBack(Strict):
-    """Overrides for GL_BACK; a missing field keeps the front value."""
+    """Overrides for GL_BACK; a missing field keeps the front value. Seen only with `light_model.two_side`."""
 
-    ambient: RGBA | None = None
-    diffuse: RGBA | None = None
-    specular: RGBA | None = None
-    emission: RGBA | None = None
-    shininess: Exponent | None = None
+    ambient: RGBA | None = Field(None, description=(
+        "`glMaterialfv(GL_BACK, GL_AMBIENT, rgba)`: the back faces' ambient color; null: the front value."))
+    diffuse: RGBA | None = Field(None, description=(
+        "`glMaterialfv(GL_BACK, GL_DIFFUSE, rgba)`: the back faces' diffuse color; null: the front value."))
+    specular: RGBA | None = Field(None, description=(
+        "`glMaterialfv(GL_BACK, GL_SPECULAR, rgba)`: the back faces' specular color; null: the front value."))
+    emission: RGBA | None = Field(None, description=(
+        "`glMaterialfv(GL_BACK, GL_EMISSION, rgba)`: the back faces' emitted color; null: the front value."))
+    shininess: Exponent | None = Field(None, description=(
+        "`glMaterialf(GL_BACK, GL_SHININESS, s)`: the back faces' specular exponent; null: the front value."))
 
 
 class Material(Strict):
-    """glMaterialfv(GL_FRONT_AND_BACK, ...), then `back` for GL_BACK."""
+    """glMaterialfv(GL_FRONT_AND_BACK, ...), then `back` for GL_BACK; defaults are OpenGL's."""
 
-    ambient: RGBA = (0.2, 0.2, 0.2, 1.0)
-    diffuse: RGBA = (0.8, 0.8, 0.8, 1.0)
-    specular: RGBA = BLACK
-    emission: RGBA = BLACK
-    shininess: Exponent = 0.0
-    back: MaterialBack | None = None
+    ambient: RGBA = Field((0.2, 0.2, 0.2, 1.0), description=(
+        "`glMaterialfv(GL_FRONT_AND_BACK, GL_AMBIENT, rgba)`: a_cm, multiplied by the global ambient and by each "
+        "light's ambient."))
+    diffuse: RGBA = Field((0.8, 0.8, 0.8, 1.0), description=(
+        "`glMaterialfv(GL_FRONT_AND_BACK, GL_DIFFUSE, rgba)`: d_cm, multiplied by each light's diffuse and by n.L; "
+        "its alpha is the lit color's alpha."))
+    specular: RGBA = Field(BLACK, description=(
+        "`glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, rgba)`: s_cm, multiplied by each light's specular and by "
+        "(n.h)^shininess. The default, black, shows no highlight."))
+    emission: RGBA = Field(BLACK, description=(
+        "`glMaterialfv(GL_FRONT_AND_BACK, GL_EMISSION, rgba)`: e_cm, added to the color whatever the lights."))
+    shininess: Exponent = Field(0.0, description=(
+        "`glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, s)`: the specular exponent in (n.h)^s; higher is a smaller, "
+        "sharper highlight. 0: the specular factor is 1 wherever the light reaches the front (n.L > 0)."))
+    back: MaterialBack | None = Field(None, description=(
+        "`glMaterialfv(GL_BACK, ...)`: what differs on back faces, used only with `light_model.two_side`; null: "
+        "the back is the front."))
 
     def side(self, face: Literal["front", "back"]) -> Material:
         """The material of one side, `back` merged in for the back side."""
@@ -338,42 +440,67 @@ class Material(Strict):
 
 
 class SphereMesh(Strict):
-    primitive: Literal["sphere"]
-    radius: Positive = 1.0
-    slices: Annotated[int, Range(3, 512)] = 32
-    stacks: Annotated[int, Range(2, 512)] = 16
+    """A sphere centred on the origin, poles on the y axis, with exact unit normals."""
+
+    primitive: Literal["sphere"] = Field(description="Which primitive: \"sphere\".")
+    radius: Positive = Field(1.0, description="The sphere's radius.")
+    slices: Annotated[int, Range(3, 512)] = Field(32, description=(
+        "How many divisions around the y axis (longitude). Fewer slices show the facets of Gouraud shading."))
+    stacks: Annotated[int, Range(2, 512)] = Field(16, description=(
+        "How many divisions from pole to pole (latitude)."))
 
 
 class CubeMesh(Strict):
-    primitive: Literal["cube"]
-    size: Positive = 1.0
+    """An axis-aligned cube centred on the origin: 24 vertices, 4 per face, each with its face's normal."""
+
+    primitive: Literal["cube"] = Field(description="Which primitive: \"cube\".")
+    size: Positive = Field(1.0, description="The length of an edge.")
 
 
 class PlaneMesh(Strict):
-    primitive: Literal["plane"]
-    width: Positive = 2.0
-    depth: Positive = 2.0
-    nx: Annotated[int, Range(1, 1024)] = 1
-    nz: Annotated[int, Range(1, 1024)] = 1
+    """A grid in the xz plane at y = 0, centred on the origin, facing +y."""
+
+    primitive: Literal["plane"] = Field(description="Which primitive: \"plane\".")
+    width: Positive = Field(2.0, description="The extent along x.")
+    depth: Positive = Field(2.0, description="The extent along z.")
+    nx: Annotated[int, Range(1, 1024)] = Field(1, description=(
+        "How many cells along x (2 triangles each). Lighting is computed at the vertices (unless "
+        "`per_fragment_lighting`), so a spot or a close point light needs many cells to show on a plane."))
+    nz: Annotated[int, Range(1, 1024)] = Field(1, description="How many cells along z (2 triangles each).")
 
 
 class TorusMesh(Strict):
-    primitive: Literal["torus"]
-    major_radius: Positive = 0.7
-    minor_radius: Positive = 0.3
-    sides: Annotated[int, Range(3, 512)] = 16
-    rings: Annotated[int, Range(3, 512)] = 32
+    """A torus centred on the origin, around the y axis."""
+
+    primitive: Literal["torus"] = Field(description="Which primitive: \"torus\".")
+    major_radius: Positive = Field(0.7, description="The distance from the centre to the middle of the tube.")
+    minor_radius: Positive = Field(0.3, description="The tube's radius.")
+    sides: Annotated[int, Range(3, 512)] = Field(16, description="How many divisions around the tube.")
+    rings: Annotated[int, Range(3, 512)] = Field(32, description="How many divisions along the major circle.")
 
 
 class AssetMesh(Strict):
-    asset: str = Field(min_length=1, max_length=200, description="a shipped asset's name or an uploaded mesh's id")
+    """A mesh from a file: one shipped with the lab or one uploaded to the service."""
+
+    asset: str = Field(min_length=1, max_length=200, description=(
+        "A shipped asset's name (its file stem: \"teapot\", \"gem\") or an uploaded mesh's id; an unknown name is "
+        "an error that lists what exists."))
 
 
 class InlineMesh(Strict):
-    positions: list[Vec3] = Field(min_length=1)
-    normals: list[Vec3]
-    indices: list[tuple[int, int, int]]
-    colors: list[RGBA] | None = None
+    """A mesh given in the scene itself, as the arrays of glDrawElements(GL_TRIANGLES)."""
+
+    positions: list[Vec3] = Field(min_length=1, description=(
+        "`glVertexPointer`: the vertices [x, y, z], in object coordinates."))
+    normals: list[Vec3] = Field(description=(
+        "`glNormalPointer`: one normal per position, in object coordinates; not normalized for you (see "
+        "`normalize`)."))
+    indices: list[tuple[int, int, int]] = Field(description=(
+        "`glDrawElements(GL_TRIANGLES, ...)`: the triangles, each three indices into `positions` (each in [0, n-1], "
+        "n the number of positions); their winding decides which side is the front (see `front_face`)."))
+    colors: list[RGBA] | None = Field(None, description=(
+        "`glColorPointer`: one color per position, in place of the object's `color`; null: every vertex has the "
+        "object's color."))
 
     @model_validator(mode="after")
     def _check_counts(self) -> InlineMesh:
@@ -435,12 +562,21 @@ MESH_TYPES: dict[str, type[Strict]] = {
 
 
 class SceneObject(Strict):
-    name: str = Field(default="", max_length=200)
-    mesh: MeshSpec
-    transform: Transform = Field(default_factory=list)
-    material: Material = Field(default_factory=Material)
-    color: RGBA = WHITE
-    visible: bool = True
+    """One mesh drawn with its own modelview, material and color."""
+
+    name: str = Field(default="", max_length=200, description="A label for people (the page shows it); not drawn.")
+    mesh: MeshSpec = Field(description=(
+        "The geometry: a primitive ({\"primitive\": \"sphere\" | \"cube\" | \"plane\" | \"torus\", ...}), a "
+        "mesh file ({\"asset\": name}) or an inline mesh ({\"positions\", \"normals\", \"indices\"})."))
+    transform: Transform = Field(default_factory=list, description=(
+        "`glTranslatef` / `glRotatef` / `glScalef`: the modelling transform, issued after gluLookAt inside "
+        "glPushMatrix / glPopMatrix, in array order, so the last step acts on the vertices first."))
+    material: Material = Field(default_factory=Material, description=(
+        "`glMaterial`: the object's material; left out, OpenGL's default material."))
+    color: RGBA = Field(WHITE, description=(
+        "`glColor4f(r, g, b, a)`: the vertex color: what is drawn with `lighting` off, and what `color_material` "
+        "puts into the material. An inline mesh's `colors` replace it."))
+    visible: bool = Field(True, description="false: the object stays in the scene but is not drawn.")
 
 
 # ---------------------------------------------------------------- the scene
@@ -449,24 +585,52 @@ class SceneObject(Strict):
 class Scene(Strict):
     """One lightlab scene: everything a renderer needs to draw one frame."""
 
-    format: Literal["lightlab-scene/1"]
-    title: str = Field(default="", max_length=200)
-    description: str = Field(default="", max_length=4000)
-    viewport: Viewport = Field(default_factory=Viewport)
-    clear_color: RGBA = BLACK
-    camera: Camera = Field(default_factory=PerspectiveCamera)
-    depth_test: bool = True
-    lighting: bool = True
-    shade_model: Literal["smooth", "flat"] = "smooth"
-    front_face: Literal["ccw", "cw"] = "ccw"
-    cull_face: Literal["none", "back", "front", "front_and_back"] = "none"
-    normalize: bool = False
-    rescale_normal: bool = False
-    light_model: LightModel = Field(default_factory=LightModel)
-    color_material: ColorMaterial | None = None
-    per_fragment_lighting: bool = False
-    lights: list[Light] = Field(default_factory=list, max_length=MAX_LIGHTS)
-    objects: list[SceneObject] = Field(default_factory=list)
+    format: Literal["lightlab-scene/1"] = Field(description=(
+        "The format and its version; required, and always \"lightlab-scene/1\"."))
+    title: str = Field(default="", max_length=200, description="The scene's title, shown by the page.")
+    description: str = Field(default="", max_length=4000, description=(
+        "The lesson text the page shows beside the image, in paragraphs separated by blank lines."))
+    viewport: Viewport = Field(default_factory=Viewport, description=(
+        "`glViewport(0, 0, width, height)`: the image's size in pixels."))
+    clear_color: RGBA = Field(BLACK, description=(
+        "`glClearColor(r, g, b, a)`: the background; each channel is clamped to [0, 1] when it is written."))
+    camera: Camera = Field(default_factory=PerspectiveCamera, description=(
+        "`gluLookAt` + `gluPerspective` or `glOrtho`: the view and the projection; \"projection\" picks the "
+        "camera, \"perspective\" when left out."))
+    depth_test: bool = Field(True, description=(
+        "`glEnable(GL_DEPTH_TEST)` + `glDepthFunc(GL_LESS)`: nearer fragments hide farther ones (the depth buffer "
+        "is cleared to 1). false: later objects and triangles paint over earlier ones."))
+    lighting: bool = Field(True, description=(
+        "`glEnable(GL_LIGHTING)`: false: every vertex has its color (the object's `color` or the mesh's `colors`), "
+        "clamped, and materials and lights are ignored."))
+    shade_model: Literal["smooth", "flat"] = Field("smooth", description=(
+        "`glShadeModel(mode)`: GL_SMOOTH interpolates the vertices' colors across a triangle (Gouraud); GL_FLAT "
+        "gives the whole triangle the color of its last vertex."))
+    front_face: Literal["ccw", "cw"] = Field("ccw", description=(
+        "`glFrontFace(mode)`: which winding, seen in the image, makes a triangle front-facing: GL_CCW "
+        "(counter-clockwise) or GL_CW."))
+    cull_face: Literal["none", "back", "front", "front_and_back"] = Field("none", description=(
+        "`glEnable(GL_CULL_FACE)` + `glCullFace(mode)`: which triangles are not drawn: GL_BACK, GL_FRONT or "
+        "GL_FRONT_AND_BACK; \"none\": culling disabled."))
+    normalize: bool = Field(False, description=(
+        "`glEnable(GL_NORMALIZE)`: normals are scaled to unit length after the normal matrix, so scaling and "
+        "unnormalized mesh normals light correctly. Takes precedence over `rescale_normal`."))
+    rescale_normal: bool = Field(False, description=(
+        "`glEnable(GL_RESCALE_NORMAL)`: normals are multiplied by one factor from the modelview, which makes unit "
+        "normals unit again under a uniform scale (only then)."))
+    light_model: LightModel = Field(default_factory=LightModel, description=(
+        "`glLightModel`: the global ambient light, the local viewer, two-sided lighting and the color control."))
+    color_material: ColorMaterial | None = Field(None, description=(
+        "`glEnable(GL_COLOR_MATERIAL)` + `glColorMaterial(face, mode)`: the vertex color replaces a material color; "
+        "null: disabled, the material is used as given."))
+    per_fragment_lighting: bool = Field(False, description=(
+        "Not OpenGL: the lab's extension that lights every pixel, with the eye position and normal interpolated and "
+        "the normal renormalized, instead of every vertex (Gouraud). Only with `lighting` on and shade_model "
+        "\"smooth\"; the reference renderer and the page draw it, the opengl renderer refuses it."))
+    lights: list[Light] = Field(default_factory=list, max_length=MAX_LIGHTS, description=(
+        "GL_LIGHT0 to GL_LIGHT7: the light at index i is GL_LIGHTi. No lights: only the emission and the global "
+        "ambient light a lit scene."))
+    objects: list[SceneObject] = Field(default_factory=list, description="What is drawn, in array order.")
 
     @model_validator(mode="after")
     def _fill_light_defaults(self) -> Scene:

@@ -8,30 +8,82 @@
  * One lightlab scene: everything a renderer needs to draw one frame.
  */
 export interface LightlabScene {
+  /**
+   * `gluLookAt` + `gluPerspective` or `glOrtho`: the view and the projection; "projection" picks the camera, "perspective" when left out.
+   */
   camera?: PerspectiveCamera | OrthoCamera;
   /**
+   * `glClearColor(r, g, b, a)`: the background; each channel is clamped to [0, 1] when it is written.
+   *
    * @minItems 4
    * @maxItems 4
    */
   clear_color?: [number, number, number, number];
+  /**
+   * `glEnable(GL_COLOR_MATERIAL)` + `glColorMaterial(face, mode)`: the vertex color replaces a material color; null: disabled, the material is used as given.
+   */
   color_material?: ColorMaterial | null;
+  /**
+   * `glEnable(GL_CULL_FACE)` + `glCullFace(mode)`: which triangles are not drawn: GL_BACK, GL_FRONT or GL_FRONT_AND_BACK; "none": culling disabled.
+   */
   cull_face?: 'none' | 'back' | 'front' | 'front_and_back';
+  /**
+   * `glEnable(GL_DEPTH_TEST)` + `glDepthFunc(GL_LESS)`: nearer fragments hide farther ones (the depth buffer is cleared to 1). false: later objects and triangles paint over earlier ones.
+   */
   depth_test?: boolean;
+  /**
+   * The lesson text the page shows beside the image, in paragraphs separated by blank lines.
+   */
   description?: string;
+  /**
+   * The format and its version; required, and always "lightlab-scene/1".
+   */
   format: 'lightlab-scene/1';
+  /**
+   * `glFrontFace(mode)`: which winding, seen in the image, makes a triangle front-facing: GL_CCW (counter-clockwise) or GL_CW.
+   */
   front_face?: 'ccw' | 'cw';
+  /**
+   * `glLightModel`: the global ambient light, the local viewer, two-sided lighting and the color control.
+   */
   light_model?: LightModel;
+  /**
+   * `glEnable(GL_LIGHTING)`: false: every vertex has its color (the object's `color` or the mesh's `colors`), clamped, and materials and lights are ignored.
+   */
   lighting?: boolean;
   /**
+   * GL_LIGHT0 to GL_LIGHT7: the light at index i is GL_LIGHTi. No lights: only the emission and the global ambient light a lit scene.
+   *
    * @maxItems 8
    */
   lights?: Light[];
+  /**
+   * `glEnable(GL_NORMALIZE)`: normals are scaled to unit length after the normal matrix, so scaling and unnormalized mesh normals light correctly. Takes precedence over `rescale_normal`.
+   */
   normalize?: boolean;
+  /**
+   * What is drawn, in array order.
+   */
   objects?: SceneObject[];
+  /**
+   * Not OpenGL: the lab's extension that lights every pixel, with the eye position and normal interpolated and the normal renormalized, instead of every vertex (Gouraud). Only with `lighting` on and shade_model "smooth"; the reference renderer and the page draw it, the opengl renderer refuses it.
+   */
   per_fragment_lighting?: boolean;
+  /**
+   * `glEnable(GL_RESCALE_NORMAL)`: normals are multiplied by one factor from the modelview, which makes unit normals unit again under a uniform scale (only then).
+   */
   rescale_normal?: boolean;
+  /**
+   * `glShadeModel(mode)`: GL_SMOOTH interpolates the vertices' colors across a triangle (Gouraud); GL_FLAT gives the whole triangle the color of its last vertex.
+   */
   shade_model?: 'smooth' | 'flat';
+  /**
+   * The scene's title, shown by the page.
+   */
   title?: string;
+  /**
+   * `glViewport(0, 0, width, height)`: the image's size in pixels.
+   */
   viewport?: Viewport;
 }
 /**
@@ -42,20 +94,38 @@ export interface LightlabScene {
  */
 export interface PerspectiveCamera {
   /**
+   * `gluLookAt(eye, center, up)`: the point the camera looks at, in world coordinates; must differ from `eye`.
+   *
    * @minItems 3
    * @maxItems 3
    */
   center?: [number, number, number];
   /**
+   * `gluLookAt(eye, center, up)`: where the camera is, in world coordinates.
+   *
    * @minItems 3
    * @maxItems 3
    */
   eye?: [number, number, number];
+  /**
+   * `gluPerspective(fovy, aspect, near, far)`: the distance from the eye to the far clipping plane; must be greater than `near`.
+   */
   far?: number;
+  /**
+   * `gluPerspective(fovy, aspect, near, far)`: the vertical field of view, in degrees; the aspect is the viewport's width / height.
+   */
   fovy?: number;
+  /**
+   * `gluPerspective(fovy, aspect, near, far)`: the distance from the eye to the near clipping plane; nearer geometry is clipped. A small near wastes depth precision.
+   */
   near?: number;
+  /**
+   * Which projection: "perspective" (may be left out) or "ortho".
+   */
   projection?: 'perspective';
   /**
+   * `gluLookAt(eye, center, up)`: the direction that is up in the image; must not be 0 or parallel to the view direction (center - eye). It need not be perpendicular to it.
+   *
    * @minItems 3
    * @maxItems 3
    */
@@ -68,24 +138,51 @@ export interface PerspectiveCamera {
  * via the `definition` "OrthoCamera".
  */
 export interface OrthoCamera {
+  /**
+   * `glOrtho(left, right, bottom, top, near, far)`: the y of the bottom clipping plane, in eye coordinates.
+   */
   bottom?: number;
   /**
+   * `gluLookAt(eye, center, up)`: the point the camera looks at, in world coordinates; must differ from `eye`.
+   *
    * @minItems 3
    * @maxItems 3
    */
   center?: [number, number, number];
   /**
+   * `gluLookAt(eye, center, up)`: where the camera is, in world coordinates.
+   *
    * @minItems 3
    * @maxItems 3
    */
   eye?: [number, number, number];
+  /**
+   * `glOrtho(left, right, bottom, top, near, far)`: the distance to the far clipping plane along the view direction; must differ from `near`.
+   */
   far?: number;
+  /**
+   * `glOrtho(left, right, bottom, top, near, far)`: the x of the left clipping plane, in eye coordinates.
+   */
   left?: number;
+  /**
+   * `glOrtho(left, right, bottom, top, near, far)`: the distance to the near clipping plane along the view direction; negative is behind the eye.
+   */
   near?: number;
+  /**
+   * Which projection: "ortho" (required for this camera).
+   */
   projection: 'ortho';
+  /**
+   * `glOrtho(left, right, bottom, top, near, far)`: the x of the right clipping plane, in eye coordinates; must differ from `left`.
+   */
   right?: number;
+  /**
+   * `glOrtho(left, right, bottom, top, near, far)`: the y of the top clipping plane, in eye coordinates; must differ from `bottom`.
+   */
   top?: number;
   /**
+   * `gluLookAt(eye, center, up)`: the direction that is up in the image; must not be 0 or parallel to the view direction (center - eye). It need not be perpendicular to it.
+   *
    * @minItems 3
    * @maxItems 3
    */
@@ -98,74 +195,121 @@ export interface OrthoCamera {
  * via the `definition` "ColorMaterial".
  */
 export interface ColorMaterial {
+  /**
+   * `glColorMaterial(face, mode)`: which side's material follows the vertex color (GL_FRONT, GL_BACK or GL_FRONT_AND_BACK).
+   */
   face?: 'front' | 'back' | 'front_and_back';
+  /**
+   * `glColorMaterial(face, mode)`: which material color the vertex color replaces (GL_EMISSION, GL_AMBIENT, GL_DIFFUSE, GL_SPECULAR or GL_AMBIENT_AND_DIFFUSE).
+   */
   mode?: 'emission' | 'ambient' | 'diffuse' | 'specular' | 'ambient_and_diffuse';
 }
 /**
- * glLightModel.
+ * glLightModel: the lighting state that is not one light's; defaults are OpenGL's.
  *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "LightModel".
  */
 export interface LightModel {
   /**
+   * `glLightModelfv(GL_LIGHT_MODEL_AMBIENT, rgba)`: the global ambient light a_cs, multiplied by the material's ambient and added to every lit point whatever the lights.
+   *
    * @minItems 4
    * @maxItems 4
    */
   ambient?: [number, number, number, number];
+  /**
+   * `glLightModeli(GL_LIGHT_MODEL_COLOR_CONTROL, mode)`: GL_SINGLE_COLOR adds the specular term into the one color; GL_SEPARATE_SPECULAR_COLOR keeps it as a secondary color, clamped on its own and added after.
+   */
   color_control?: 'single_color' | 'separate_specular_color';
+  /**
+   * `glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, b)`: true: the specular half vector uses the direction from each point to the eye; false: the direction to the eye is taken as +z (eye coordinates) at every point, as if the eye were infinitely far away.
+   */
   local_viewer?: boolean;
+  /**
+   * `glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, b)`: true: back faces are lit with the back material and the reversed normal; false: both sides are lit as the front, with the normal as given.
+   */
   two_side?: boolean;
 }
 /**
- * GL_LIGHTi. `diffuse` and `specular` default by index (white for light 0, black else).
+ * GL_LIGHTi, i its index in `lights`. `diffuse` and `specular` default by index (white for light 0,
+ * black else), as in OpenGL; every other default is OpenGL's too.
  *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "Light".
  */
 export interface Light {
   /**
+   * `glLightfv(GL_LIGHTi, GL_AMBIENT, rgba)`: the light's ambient color a_cl, multiplied by the material's ambient; it reaches every point, lit side or not (still attenuated and spotted).
+   *
    * @minItems 4
    * @maxItems 4
    */
   ambient?: [number, number, number, number];
+  /**
+   * `glLightf(GL_LIGHTi, GL_CONSTANT_ATTENUATION, kc)`: kc in att = 1 / (kc + kl d + kq d^2), d the distance from the light in eye coordinates; positional lights only. The three may not all be 0.
+   */
   constant_attenuation?: number;
   /**
-   * default [1,1,1,1] for light 0, else [0,0,0,1]
+   * `glLightfv(GL_LIGHTi, GL_DIFFUSE, rgba)`: the light's diffuse color d_cl, multiplied by the material's diffuse and by n.L. Left out or null: OpenGL's default for the index, [1,1,1,1] for light 0, else [0,0,0,1].
    */
   diffuse?: [number, number, number, number] | null;
+  /**
+   * `glEnable(GL_LIGHTi)`: whether the light counts; a disabled light keeps its settings and adds nothing.
+   */
   enabled?: boolean;
+  /**
+   * `glLightfv(GL_LIGHTi, GL_POSITION / GL_SPOT_DIRECTION)`: the modelview current at those calls (the lab's name for where they are made): "eye", the identity, before gluLookAt: the light moves with the camera; "world", after gluLookAt: the light stays put in the scene; "model", after gluLookAt and the light's own `transform`.
+   */
   frame?: 'world' | 'eye' | 'model';
+  /**
+   * `glLightf(GL_LIGHTi, GL_LINEAR_ATTENUATION, kl)`: kl in att = 1 / (kc + kl d + kq d^2); positional lights only.
+   */
   linear_attenuation?: number;
   /**
+   * `glLightfv(GL_LIGHTi, GL_POSITION, xyzw)`: transformed by the modelview of `frame`. w = 0: a directional light shining from the direction [x, y, z], never attenuated; else a positional light at [x/w, y/w, z/w]. The default, [0, 0, 1, 0], shines from +z toward -z.
+   *
    * @minItems 4
    * @maxItems 4
    */
   position?: [number, number, number, number];
+  /**
+   * `glLightf(GL_LIGHTi, GL_QUADRATIC_ATTENUATION, kq)`: kq in att = 1 / (kc + kl d + kq d^2); positional lights only. The error for three zero coefficients names this field.
+   */
   quadratic_attenuation?: number;
   /**
-   * default [1,1,1,1] for light 0, else [0,0,0,1]
+   * `glLightfv(GL_LIGHTi, GL_SPECULAR, rgba)`: the light's specular color s_cl, multiplied by the material's specular and by (n.h)^shininess. Left out or null: OpenGL's default for the index, [1,1,1,1] for light 0, else [0,0,0,1].
    */
   specular?: [number, number, number, number] | null;
+  /**
+   * `glLightf(GL_LIGHTi, GL_SPOT_CUTOFF, c)`: the cone's half-angle in degrees; a point is lit only strictly inside it (as in Mesa, so 0 lights nothing). 180, the default: no spot, light in every direction. Directional lights can be spots too.
+   */
   spot_cutoff?: number | 180;
   /**
+   * `glLightfv(GL_LIGHTi, GL_SPOT_DIRECTION, xyz)`: the axis of the spot cone, transformed by the modelview of `frame` (without its translation) and normalized; must not be all 0. Used only when `spot_cutoff` is not 180.
+   *
    * @minItems 3
    * @maxItems 3
    */
   spot_direction?: [number, number, number];
+  /**
+   * `glLightf(GL_LIGHTi, GL_SPOT_EXPONENT, e)`: how the light falls off from the cone's axis: the spot factor is t^e, t the cosine of the angle between the axis and the direction from the light to the point. 0: even across the cone.
+   */
   spot_exponent?: number;
   /**
-   * only with frame "model"
+   * `glTranslatef` / `glRotatef` / `glScalef`: the light's own modelling transform, only with frame "model": issued after gluLookAt inside glPushMatrix / glPopMatrix, in array order (the last step acts on the position first).
    */
   transform?: (Translate | Rotate | Scale)[];
 }
 /**
+ * A translation, one step of a `transform` list.
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "Translate".
  */
 export interface Translate {
   /**
-   * glTranslatef(x, y, z)
+   * `glTranslatef(x, y, z)`: moves by [x, y, z], in the units of the current coordinates.
    *
    * @minItems 3
    * @maxItems 3
@@ -173,12 +317,14 @@ export interface Translate {
   translate: [number, number, number];
 }
 /**
+ * A rotation, one step of a `transform` list.
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "Rotate".
  */
 export interface Rotate {
   /**
-   * glRotatef(angle_degrees, x, y, z)
+   * `glRotatef(angle, x, y, z)`: [angle, x, y, z], a rotation by `angle` degrees, counter-clockwise as seen from the tip of the axis [x, y, z] looking toward the origin; the axis is normalized and must not be all 0.
    *
    * @minItems 4
    * @maxItems 4
@@ -186,12 +332,14 @@ export interface Rotate {
   rotate: [number, number, number, number];
 }
 /**
+ * A scaling, one step of a `transform` list.
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "Scale".
  */
 export interface Scale {
   /**
-   * glScalef(x, y, z)
+   * `glScalef(x, y, z)`: scales by x, y and z along the axes. A non-uniform scale changes the length of the normals too (see `normalize` and `rescale_normal`); a negative factor mirrors the geometry.
    *
    * @minItems 3
    * @maxItems 3
@@ -199,132 +347,259 @@ export interface Scale {
   scale: [number, number, number];
 }
 /**
+ * One mesh drawn with its own modelview, material and color.
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "SceneObject".
  */
 export interface SceneObject {
   /**
+   * `glColor4f(r, g, b, a)`: the vertex color: what is drawn with `lighting` off, and what `color_material` puts into the material. An inline mesh's `colors` replace it.
+   *
    * @minItems 4
    * @maxItems 4
    */
   color?: [number, number, number, number];
+  /**
+   * `glMaterial`: the object's material; left out, OpenGL's default material.
+   */
   material?: Material;
+  /**
+   * The geometry: a primitive ({"primitive": "sphere" | "cube" | "plane" | "torus", ...}), a mesh file ({"asset": name}) or an inline mesh ({"positions", "normals", "indices"}).
+   */
   mesh: SphereMesh | CubeMesh | PlaneMesh | TorusMesh | AssetMesh | InlineMesh;
+  /**
+   * A label for people (the page shows it); not drawn.
+   */
   name?: string;
+  /**
+   * `glTranslatef` / `glRotatef` / `glScalef`: the modelling transform, issued after gluLookAt inside glPushMatrix / glPopMatrix, in array order, so the last step acts on the vertices first.
+   */
   transform?: (Translate | Rotate | Scale)[];
+  /**
+   * false: the object stays in the scene but is not drawn.
+   */
   visible?: boolean;
 }
 /**
- * glMaterialfv(GL_FRONT_AND_BACK, ...), then `back` for GL_BACK.
+ * glMaterialfv(GL_FRONT_AND_BACK, ...), then `back` for GL_BACK; defaults are OpenGL's.
  *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "Material".
  */
 export interface Material {
   /**
+   * `glMaterialfv(GL_FRONT_AND_BACK, GL_AMBIENT, rgba)`: a_cm, multiplied by the global ambient and by each light's ambient.
+   *
    * @minItems 4
    * @maxItems 4
    */
   ambient?: [number, number, number, number];
+  /**
+   * `glMaterialfv(GL_BACK, ...)`: what differs on back faces, used only with `light_model.two_side`; null: the back is the front.
+   */
   back?: MaterialBack | null;
   /**
+   * `glMaterialfv(GL_FRONT_AND_BACK, GL_DIFFUSE, rgba)`: d_cm, multiplied by each light's diffuse and by n.L; its alpha is the lit color's alpha.
+   *
    * @minItems 4
    * @maxItems 4
    */
   diffuse?: [number, number, number, number];
   /**
+   * `glMaterialfv(GL_FRONT_AND_BACK, GL_EMISSION, rgba)`: e_cm, added to the color whatever the lights.
+   *
    * @minItems 4
    * @maxItems 4
    */
   emission?: [number, number, number, number];
+  /**
+   * `glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, s)`: the specular exponent in (n.h)^s; higher is a smaller, sharper highlight. 0: the specular factor is 1 wherever the light reaches the front (n.L > 0).
+   */
   shininess?: number;
   /**
+   * `glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, rgba)`: s_cm, multiplied by each light's specular and by (n.h)^shininess. The default, black, shows no highlight.
+   *
    * @minItems 4
    * @maxItems 4
    */
   specular?: [number, number, number, number];
 }
 /**
- * Overrides for GL_BACK; a missing field keeps the front value.
+ * Overrides for GL_BACK; a missing field keeps the front value. Seen only with `light_model.two_side`.
  *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "MaterialBack".
  */
 export interface MaterialBack {
+  /**
+   * `glMaterialfv(GL_BACK, GL_AMBIENT, rgba)`: the back faces' ambient color; null: the front value.
+   */
   ambient?: [number, number, number, number] | null;
+  /**
+   * `glMaterialfv(GL_BACK, GL_DIFFUSE, rgba)`: the back faces' diffuse color; null: the front value.
+   */
   diffuse?: [number, number, number, number] | null;
+  /**
+   * `glMaterialfv(GL_BACK, GL_EMISSION, rgba)`: the back faces' emitted color; null: the front value.
+   */
   emission?: [number, number, number, number] | null;
+  /**
+   * `glMaterialf(GL_BACK, GL_SHININESS, s)`: the back faces' specular exponent; null: the front value.
+   */
   shininess?: number | null;
+  /**
+   * `glMaterialfv(GL_BACK, GL_SPECULAR, rgba)`: the back faces' specular color; null: the front value.
+   */
   specular?: [number, number, number, number] | null;
 }
 /**
+ * A sphere centred on the origin, poles on the y axis, with exact unit normals.
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "SphereMesh".
  */
 export interface SphereMesh {
+  /**
+   * Which primitive: "sphere".
+   */
   primitive: 'sphere';
+  /**
+   * The sphere's radius.
+   */
   radius?: number;
+  /**
+   * How many divisions around the y axis (longitude). Fewer slices show the facets of Gouraud shading.
+   */
   slices?: number;
+  /**
+   * How many divisions from pole to pole (latitude).
+   */
   stacks?: number;
 }
 /**
+ * An axis-aligned cube centred on the origin: 24 vertices, 4 per face, each with its face's normal.
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "CubeMesh".
  */
 export interface CubeMesh {
+  /**
+   * Which primitive: "cube".
+   */
   primitive: 'cube';
+  /**
+   * The length of an edge.
+   */
   size?: number;
 }
 /**
+ * A grid in the xz plane at y = 0, centred on the origin, facing +y.
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "PlaneMesh".
  */
 export interface PlaneMesh {
+  /**
+   * The extent along z.
+   */
   depth?: number;
+  /**
+   * How many cells along x (2 triangles each). Lighting is computed at the vertices (unless `per_fragment_lighting`), so a spot or a close point light needs many cells to show on a plane.
+   */
   nx?: number;
+  /**
+   * How many cells along z (2 triangles each).
+   */
   nz?: number;
+  /**
+   * Which primitive: "plane".
+   */
   primitive: 'plane';
+  /**
+   * The extent along x.
+   */
   width?: number;
 }
 /**
+ * A torus centred on the origin, around the y axis.
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "TorusMesh".
  */
 export interface TorusMesh {
+  /**
+   * The distance from the centre to the middle of the tube.
+   */
   major_radius?: number;
+  /**
+   * The tube's radius.
+   */
   minor_radius?: number;
+  /**
+   * Which primitive: "torus".
+   */
   primitive: 'torus';
+  /**
+   * How many divisions along the major circle.
+   */
   rings?: number;
+  /**
+   * How many divisions around the tube.
+   */
   sides?: number;
 }
 /**
+ * A mesh from a file: one shipped with the lab or one uploaded to the service.
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "AssetMesh".
  */
 export interface AssetMesh {
   /**
-   * a shipped asset's name or an uploaded mesh's id
+   * A shipped asset's name (its file stem: "teapot", "gem") or an uploaded mesh's id; an unknown name is an error that lists what exists.
    */
   asset: string;
 }
 /**
+ * A mesh given in the scene itself, as the arrays of glDrawElements(GL_TRIANGLES).
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "InlineMesh".
  */
 export interface InlineMesh {
+  /**
+   * `glColorPointer`: one color per position, in place of the object's `color`; null: every vertex has the object's color.
+   */
   colors?: [number, number, number, number][] | null;
+  /**
+   * `glDrawElements(GL_TRIANGLES, ...)`: the triangles, each three indices into `positions` (each in [0, n-1], n the number of positions); their winding decides which side is the front (see `front_face`).
+   */
   indices: [number, number, number][];
+  /**
+   * `glNormalPointer`: one normal per position, in object coordinates; not normalized for you (see `normalize`).
+   */
   normals: [number, number, number][];
   /**
+   * `glVertexPointer`: the vertices [x, y, z], in object coordinates.
+   *
    * @minItems 1
    */
   positions: [[number, number, number], ...[number, number, number][]];
 }
 /**
+ * glViewport(0, 0, width, height): the size of the image, in pixels.
+ *
  * This interface was referenced by `LightlabScene`'s JSON-Schema
  * via the `definition` "Viewport".
  */
 export interface Viewport {
+  /**
+   * `glViewport(0, 0, width, height)`: the image's height in pixels.
+   */
   height?: number;
+  /**
+   * `glViewport(0, 0, width, height)`: the image's width in pixels.
+   */
   width?: number;
 }

@@ -31,6 +31,9 @@ _INSTALL_HINT = (
 )
 _lock = threading.Lock()
 _context: Any = None
+# The color buffer OSMesa draws into stays alive while its context is current (measured: freed after a
+# glReadPixels of the depth, it crashed the next OSMesaMakeCurrent of another context, pyrender's).
+_buffer: NDArray[np.uint8] | None = None
 
 
 def _gl() -> tuple[Any, Any]:
@@ -46,7 +49,7 @@ def _gl() -> tuple[Any, Any]:
 
 
 def _make_current(width: int, height: int) -> tuple[Any, NDArray[np.uint8]]:
-    global _context
+    global _context, _buffer
     GL, osmesa = _gl()
     if _context is None:
         try:
@@ -58,6 +61,7 @@ def _make_current(width: int, height: int) -> tuple[Any, NDArray[np.uint8]]:
     buffer = np.zeros((height, width, 4), dtype=np.uint8)
     if not osmesa.OSMesaMakeCurrent(_context, buffer, GL.GL_UNSIGNED_BYTE, width, height):
         raise RendererUnavailable("OSMesaMakeCurrent failed")
+    _buffer = buffer
     return GL, buffer
 
 

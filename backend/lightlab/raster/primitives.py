@@ -71,8 +71,8 @@ def through_pipeline(corners: NDArray[np.int64], draw: NDArray[np.int64], outsid
     chunk's triangles do, clipped or not. A chunk is a segment of 341 triangles of one draw call
     (`draw` (m,) int64, each draw's triangles contiguous), or the whole draw where it is fetched at
     once (then every vertex of its index range counts, used or not). Measured on Mesa 22.3 with
-    triangles whose two culls disagree (tests/test_exactness.py); the vertex layout (lighting,
-    two-sided, separate specular) does not change it."""
+    draws of slivers whose two culls disagree (corpus scene 84 shows it); the vertex layout
+    (lighting, two-sided, separate specular) does not change it."""
     m = len(corners)
     if m == 0:
         return np.zeros(0, dtype=np.bool_)

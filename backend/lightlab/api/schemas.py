@@ -12,7 +12,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, WithJsonSchema
 
-from ..presets import SLUG_MAX, SLUG_PATTERN, Tags
+from ..presets.metadata import Author, Description, NoNul, Slug, Tags, Title
 
 SCENE_REF = "#/components/schemas/Scene"
 
@@ -21,20 +21,6 @@ SceneJSON = Annotated[
     # allOf: pydantic would try to resolve a bare $ref among its own definitions
     WithJsonSchema({"allOf": [{"$ref": SCENE_REF}], "description": "a scene in the lab's format"}),
 ]
-Slug = Annotated[str, Field(pattern=SLUG_PATTERN, min_length=1, max_length=SLUG_MAX,
-                            description="lowercase letters, digits and single hyphens: `spot-cutoff`",
-                            examples=["my-spotlight"])]
-def _no_nul(value: str) -> str:
-    """PostgreSQL's text columns cannot hold NUL: refuse it here (422) instead of failing in the database."""
-    if "\x00" in value:
-        raise ValueError("must not contain the NUL character (\\u0000)")
-    return value
-
-
-NoNul = AfterValidator(_no_nul)
-Title = Annotated[str, Field(min_length=1, max_length=200), NoNul]
-Description = Annotated[str, Field(max_length=4000), NoNul]
-Author = Annotated[str, Field(max_length=200), NoNul]
 Version = Annotated[int, Field(ge=1, le=2**31 - 1)]
 Source = Literal["lesson", "instructor"]
 

@@ -18,6 +18,8 @@ from sqlalchemy import JSON, Boolean, DateTime, ForeignKey, Index, Integer, Larg
 from sqlalchemy.engine import Dialect
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 
+from ..presets.metadata import AUTHOR_MAX, SLUG_MAX, TITLE_MAX
+
 
 class UTCDateTime(TypeDecorator[datetime]):
     """A timezone-aware UTC datetime on every database (SQLite keeps no zone: it is added back on load)."""
@@ -40,9 +42,9 @@ class UTCDateTime(TypeDecorator[datetime]):
 
 JSONType = JSON()  # not JSONB: a scene comes back exactly as it was written, key order included
 
-SLUG_LENGTH = 64
-TITLE_LENGTH = 200
-AUTHOR_LENGTH = 200
+SLUG_LENGTH = SLUG_MAX  # the metadata's own limits (presets/metadata.py)
+TITLE_LENGTH = TITLE_MAX
+AUTHOR_LENGTH = AUTHOR_MAX
 
 
 class Base(DeclarativeBase):

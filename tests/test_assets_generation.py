@@ -1,7 +1,9 @@
-"""The generated mesh assets: the teapot from its Bezier patches and the low-poly gem."""
+"""The generated mesh assets: the teapot from its Bezier patches and the low-poly gem (their generators are
+scripts/gen_teapot.py and scripts/gen_gem.py, outside the installed package)."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -9,8 +11,10 @@ import numpy.typing as npt
 import pytest
 import trimesh
 
-from lightlab.meshes.lowpoly import GEM_PATH, gem
-from lightlab.meshes.teapot import (
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+
+from gen_gem import GEM_PATH, gem
+from gen_teapot import (
     BPT_PATH,
     OBJ_PATH,
     outward_patch_signs,
@@ -18,6 +22,8 @@ from lightlab.meshes.teapot import (
     tessellate,
     write_obj,
 )
+
+from lightlab.meshes.assets import SHIPPED_DIR
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -178,7 +184,7 @@ def test_committed_teapot_obj_matches_regeneration(
     np.testing.assert_allclose(committed[1], normals, atol=1e-6)
     np.testing.assert_array_equal(committed[2], indices)
     assert (
-        "python -m lightlab.meshes.teapot"
+        "python scripts/gen_teapot.py"
         in OBJ_PATH.read_text(encoding="utf-8").splitlines()[1]
     )
     # write_obj round-trips through its own format
@@ -218,3 +224,9 @@ def test_committed_gem_matches_regeneration() -> None:
     np.testing.assert_allclose(committed, positions, atol=1e-6)
     np.testing.assert_array_equal(faces, indices)
     assert len(indices) == 80
+
+
+def test_generators_write_into_the_shipped_assets() -> None:
+    """One folder: where the scripts write is where the package's asset library reads."""
+    assert OBJ_PATH.parent == GEM_PATH.parent == BPT_PATH.parent == SHIPPED_DIR
+    assert OBJ_PATH.is_file() and GEM_PATH.is_file()

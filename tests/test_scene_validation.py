@@ -489,9 +489,11 @@ def test_transform_ops_parse_in_order() -> None:
 
 
 def test_committed_schema_is_not_stale() -> None:
-    from lightlab.scene.schema import SCHEMA_PATH, schema_text
+    from lightlab.scene.schema import schema_text
 
-    assert SCHEMA_PATH.read_text(encoding="utf-8") == schema_text()
+    committed = Path(__file__).resolve().parents[1] / "frontend" / "src" / "scene" / "scene.schema.json"
+    assert committed.read_text(encoding="utf-8") == schema_text(), (
+        "stale: run `.venv/bin/lightlab schema -o frontend/src/scene/scene.schema.json`")
 
 
 def test_schema_text_is_a_json_schema() -> None:

@@ -132,7 +132,7 @@ def _serve(args: argparse.Namespace) -> int:
                        "in shell history; give the token with --token-file PATH (a file only you can read) or "
                        "the variable LIGHTLAB_INSTRUCTOR_TOKEN instead")
     overrides: dict[str, object] = {}
-    for option, field in (("data_dir", "data_dir"), ("cors_origin", "cors_origins"),
+    for option, field in (("data_dir", "data_dir"), ("frontend_dir", "frontend_dir"), ("cors_origin", "cors_origins"),
                           ("render_workers", "render_workers")):
         if getattr(args, option) is not None:
             overrides[field] = getattr(args, option)
@@ -248,6 +248,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "use --token-file or $LIGHTLAB_INSTRUCTOR_TOKEN")
     p.add_argument("--data-dir", type=Path, help="where the SQLite database and uploaded meshes live "
                    "(default ./data; $DATABASE_URL selects PostgreSQL instead)")
+    p.add_argument("--frontend-dir", type=Path, metavar="DIR", help="the built browser app served at / "
+                   "($LIGHTLAB_FRONTEND_DIR; default: the one the installed package carries, else ./frontend/dist, "
+                   "where `npm run build` writes it in the repository)")
     p.add_argument("--cors-origin", action="append", metavar="ORIGIN",
                    help="allow this origin by CORS (repeatable; default: CORS off)")
     p.add_argument("--render-workers", type=int, help="render worker processes (default 2)")

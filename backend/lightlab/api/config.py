@@ -17,11 +17,22 @@ from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 from .. import jsontext
 from ..db.session import normalize_url
 from ..presets import LESSONS_DIR
+from ..resources import package_path
 
-REPO_ROOT = Path(__file__).resolve().parents[3]
+PACKAGED_FRONTEND = ("web",)
+"""Where a wheel carries the built browser app inside the package (setup.py copies frontend/dist there)."""
 KiB = 1024
 MiB = 1024 * KiB
 GiB = 1024 * MiB
+
+
+def default_frontend_dir() -> Path:
+    """The browser app the installed package carries (a wheel built after `npm run build`), else the
+    checkout's `frontend/dist` seen from the working directory (its root, where `lightlab serve` runs)."""
+    packaged = package_path(*PACKAGED_FRONTEND)
+    if (packaged / "index.html").is_file():
+        return packaged
+    return (Path("frontend") / "dist").resolve()
 
 
 class Settings(BaseSettings):
@@ -36,7 +47,9 @@ class Settings(BaseSettings):
         validation_alias=AliasChoices("LIGHTLAB_DATABASE_URL", "DATABASE_URL", "database_url"),
         description="SQLAlchemy URL (postgresql://user:pass@host/db); default: SQLite in data_dir",
     )
-    frontend_dir: Path = Field(default=REPO_ROOT / "frontend" / "dist", description="the built frontend, served at /")
+    frontend_dir: Path = Field(default_factory=lambda: default_frontend_dir(), description="the built frontend, "
+                               "served at / (default: the one the installed package carries, else frontend/dist "
+                               "under the working directory, where `npm run build` writes it in a checkout)")
     lessons_dir: Path = Field(default=LESSONS_DIR, description="the lesson presets, one JSON file each")
 
     # ------------------------------------------------------------ access

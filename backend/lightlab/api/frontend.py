@@ -1,4 +1,5 @@
-"""The built frontend (`frontend/dist`) at `/`, or a short page saying it is not built yet.
+"""The built frontend (`Settings.frontend_dir`: `frontend/dist` in a checkout) at `/`, or a short page saying
+where it was looked for and how to build it.
 
 The folder is looked at on each request, so a frontend built while the service runs is served at
 once. A path that is not a file and has no extension (a client-side route) gets `index.html`;
@@ -9,6 +10,7 @@ so that a wrong method on an API path is a 405.
 from __future__ import annotations
 
 import gzip
+import html
 import os
 from pathlib import Path
 
@@ -30,8 +32,10 @@ NOT_BUILT = """<!doctype html>
 <style>body{font:16px/1.5 system-ui,sans-serif;max-width:40em;margin:3em auto;padding:0 1em}
 code{background:#eee;padding:.1em .3em;border-radius:3px}</style></head>
 <body><h1>Lighting Lab</h1>
-<p>The service is running, but the browser app is not built yet (there is no <code>frontend/dist</code>).
-Build it with <code>npm run build</code>.</p>
+<p>The service is running, but the browser app is not built yet: there is no <code>index.html</code> in
+<code>{directory}</code>. Build it with <code>npm run build</code> in the repository (it writes
+<code>frontend/dist</code>), and start <code>lightlab serve</code> from the repository's root, or give the built
+folder with <code>lightlab serve --frontend-dir DIR</code> or <code>LIGHTLAB_FRONTEND_DIR</code>.</p>
 <ul><li><a href="/docs">/docs</a>: the API, with its OpenAPI document</li>
 <li><a href="/api/presets">/api/presets</a>: the lesson and instructor presets</li></ul>
 </body></html>
@@ -77,7 +81,7 @@ class FrontendFiles(StaticFiles):
             raise HTTPException(status_code=405, headers={"Allow": "GET, HEAD"})
         if not (self.root / "index.html").is_file():
             if path in (".", "index.html"):
-                return HTMLResponse(NOT_BUILT)
+                return HTMLResponse(NOT_BUILT.replace("{directory}", html.escape(str(self.root))))
             raise HTTPException(status_code=404)
         try:
             return await super().get_response(path, scope)

@@ -66,15 +66,27 @@ def _first_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+def require_browser() -> None:
+    """Raise `BrowserError` saying how to install what is missing: Playwright for Python (the optional
+    `crosscheck` extra) or the system's Chromium, which Playwright drives instead of a browser of its own."""
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError as exc:
+        raise BrowserError(
+            f"Playwright for Python is not installed ({exc}); it is the optional extra `crosscheck`: "
+            "pip install 'lightlab[crosscheck]' (in a checkout: pip install '.[crosscheck]'). It drives the "
+            f"system's Chromium ({CHROMIUM}: apt-get install chromium), so `playwright install` is not needed"
+        ) from None
+    if shutil.which(CHROMIUM) is None:
+        raise BrowserError(f"{CHROMIUM} is missing: the cross-check drives the system's Chromium through Playwright; "
+                           "apt-get install chromium")
+
+
 @contextmanager
 def lab_page(base_url: str, step_timeout_s: float = 60.0) -> Iterator[LabPage]:
     """Chromium on a fresh profile with the lab at `base_url` open and `window.lightlab.ready`."""
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError as exc:
-        raise BrowserError(f"Playwright for Python is not installed ({exc})") from None
-    if shutil.which(CHROMIUM) is None:
-        raise BrowserError(f"{CHROMIUM} is missing: apt-get install chromium")
+    require_browser()
+    from playwright.sync_api import sync_playwright
     profile = tempfile.mkdtemp(prefix="lightlab-chromium-")
     try:
         with sync_playwright() as pw:

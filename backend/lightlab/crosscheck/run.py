@@ -20,7 +20,7 @@ from ..meshes import AssetError, AssetLibrary, Mesh
 from ..renderers import RendererUnavailable
 from ..renderers.reference import render
 from ..scene import SceneError, parse_scene
-from .browser import BrowserError, lab_page
+from .browser import BrowserError, lab_page, require_browser
 from .report import write_report
 from .server import running_lab
 
@@ -161,6 +161,7 @@ def crosscheck(
 ) -> list[CrossResult]:
     """Check every scene (and every preset of the lab with `include_presets`) and write
     `out_dir/index.html`. Starts a lab when none answers at `base_url`, and stops it after."""
+    require_browser()  # before a lab is started for nothing
     out_dir.mkdir(parents=True, exist_ok=True)
     results: list[CrossResult] = []
 

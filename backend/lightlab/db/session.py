@@ -33,7 +33,9 @@ from sqlalchemy import Engine, create_engine, event, inspect
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 
-MIGRATIONS_DIR = Path(__file__).resolve().parent / "migrations"
+from ..resources import package_path
+
+MIGRATIONS_DIR = package_path("db", "migrations")
 LOCK_TIMEOUT_S = 5.0
 CONNECT_TIMEOUT_S = 5
 POOL_TIMEOUT_S = 10.0

@@ -30,13 +30,15 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
+from ..resources import package_path
 from .files import AssetError, MeshTooLargeError, check_mesh_file, count_text
 from .mesh import Mesh
 
 __all__ = ["ASSET_NAME", "DEFAULT_LIBRARY", "FORMATS", "SHIPPED_DIR", "AssetError", "AssetLibrary",
            "MeshTooLargeError", "UploadQuotaError", "content_id", "load_mesh_file"]
 
-SHIPPED_DIR = Path(__file__).resolve().parents[1] / "assets"
+SHIPPED_DIR = package_path("assets")
+"""The meshes shipped with the lab (package data); scripts/gen_teapot.py and scripts/gen_gem.py write there."""
 FORMATS = ("obj", "stl", "ply", "off", "glb")
 ASSET_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,199}")
 """An asset's name, matched whole (`re.fullmatch`): a shipped file's stem or an upload's id."""

@@ -20,12 +20,13 @@ from typing import Annotated, Any
 from pydantic import AfterValidator, AwareDatetime, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ..meshes import DEFAULT_LIBRARY, AssetError, AssetLibrary
+from ..resources import package_path
 from ..scene import Scene, SceneError, parse_scene
 from ..scene.model import AssetMesh
 from ..scene.validate import format_path
 from .course import COURSE_FILE, Course, load_course
 
-LESSONS_DIR = Path(__file__).resolve().parent / "lessons"
+LESSONS_DIR = package_path("presets", "lessons")
 SLUG_PATTERN = r"^[a-z0-9]+(?:-[a-z0-9]+)*$"
 SLUG_MAX = 64
 TAG_PATTERN = SLUG_PATTERN

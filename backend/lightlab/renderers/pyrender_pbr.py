@@ -115,9 +115,10 @@ K = math.pi
 MIN_ROUGHNESS = 0.04  # pyrender's shader clamps roughness to at least this
 
 _INSTALL_HINT = (
-    "the pyrender renderer needs pyrender with PyOpenGL >= 3.1.7 and Mesa's OSMesa: run scripts/setup.sh "
-    "(it installs pyrender without its PyOpenGL 3.1.0 pin), or apt-get install libosmesa6 and "
-    "pip install --no-deps pyrender"
+    "the pyrender renderer needs pyrender with PyOpenGL >= 3.1.7 and Mesa's OSMesa; pyrender pins PyOpenGL "
+    "3.1.0 (no working OSMesa), so it is installed in two steps: pip install 'lightlab[pbr]' (what pyrender "
+    "imports; in a checkout '.[pbr]'), then pip install --no-deps pyrender, with apt-get install libosmesa6; "
+    "scripts/setup.sh does all of it in a checkout"
 )
 _lock = threading.Lock()
 _offscreen: Any = None

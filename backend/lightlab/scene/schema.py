@@ -1,18 +1,16 @@
 """The JSON Schema of the scene format, generated from the pydantic models.
 
-The committed copy (`SCHEMA_PATH`) is what the frontend generates its TypeScript types from; a test
-fails when it is stale. Regenerate with `lightlab schema -o frontend/src/scene/scene.schema.json`.
+The repository's committed copy, frontend/src/scene/scene.schema.json, is what the frontend generates its
+TypeScript types from (it is no part of the installed package); a test fails when it is stale. Regenerate it
+with `lightlab schema -o frontend/src/scene/scene.schema.json`.
 """
 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Any
 
 from .model import Scene
-
-SCHEMA_PATH = Path(__file__).resolve().parents[3] / "frontend" / "src" / "scene" / "scene.schema.json"
 
 
 def scene_schema() -> dict[str, Any]:

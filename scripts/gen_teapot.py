@@ -10,7 +10,7 @@ cube ``[-1, 1]^3`` and writes ``lightlab/assets/teapot.obj``.
 
 Regenerate the committed asset with::
 
-    python -m lightlab.meshes.teapot
+    python scripts/gen_teapot.py
 """
 
 from __future__ import annotations
@@ -23,22 +23,21 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from lightlab.meshes.assets import SHIPPED_DIR
+
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
-ASSETS_DIR: Path = Path(__file__).resolve().parent.parent / "assets"
-"""Directory holding the mesh assets shipped with lightlab."""
-
-BPT_PATH: Path = ASSETS_DIR / "teapot.bpt"
+BPT_PATH: Path = SHIPPED_DIR / "teapot.bpt"
 """The Newell teapot Bezier patch data (public domain)."""
 
-OBJ_PATH: Path = ASSETS_DIR / "teapot.obj"
+OBJ_PATH: Path = SHIPPED_DIR / "teapot.obj"
 """The generated, committed teapot mesh."""
 
 DEFAULT_SEGMENTS: int = 8
 """Subdivisions per patch side used for the committed asset."""
 
-COMMAND: str = "python -m lightlab.meshes.teapot"
+COMMAND: str = "python scripts/gen_teapot.py"
 """Command line that regenerates :data:`OBJ_PATH`."""
 
 # z-up (x, y, z) -> y-up (x, z, -y).  A proper rotation (det = +1), so it

@@ -9,7 +9,7 @@ counter-clockwise seen from outside.
 
 Regenerate the committed asset with::
 
-    python -m lightlab.meshes.lowpoly
+    python scripts/gen_gem.py
 """
 
 from __future__ import annotations
@@ -22,16 +22,15 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from lightlab.meshes.assets import SHIPPED_DIR
+
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
-ASSETS_DIR: Path = Path(__file__).resolve().parent.parent / "assets"
-"""Directory holding the mesh assets shipped with lightlab."""
-
-GEM_PATH: Path = ASSETS_DIR / "gem.obj"
+GEM_PATH: Path = SHIPPED_DIR / "gem.obj"
 """The generated, committed gem mesh."""
 
-COMMAND: str = "python -m lightlab.meshes.lowpoly"
+COMMAND: str = "python scripts/gen_gem.py"
 """Command line that regenerates :data:`GEM_PATH`."""
 
 # Proportions (girdle radius 1) loosely after a round brilliant cut.

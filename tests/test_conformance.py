@@ -111,7 +111,7 @@ def test_opengl_refuses_per_fragment_lighting() -> None:
     """per_fragment_lighting is the lab's extension, which fixed-function OpenGL cannot draw."""
     scene = parse_scene({"format": "lightlab-scene/1", "per_fragment_lighting": True, "lights": [{}],
                          "objects": [{"mesh": {"primitive": "sphere"}}]})
-    with pytest.raises(RendererUnavailable, match=r"per_fragment_lighting .*not OpenGL.*reference renderer"):
+    with pytest.raises(RendererUnavailable, match=r"per_fragment_lighting: .*not OpenGL.*reference renderer"):
         render_opengl(scene)
     assert render(scene).image.shape == (512, 512, 3)  # the reference draws it
 

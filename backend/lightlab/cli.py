@@ -76,9 +76,10 @@ def _compare(args: argparse.Namespace) -> int:
     a, b = _read_image(args.a), _read_image(args.b)
     coverage = None
     if args.scene is not None:
-        from .renderers.reference import render
+        from .renderers import render
 
-        coverage = render(load_scene(args.scene)).coverage_id()
+        coverage = render(load_scene(args.scene)).coverage
+        assert coverage is not None  # the reference's frame always has it
         if coverage.shape != a.shape[:2]:
             raise CliError(f"{args.scene}: its viewport is {coverage.shape[1]}x{coverage.shape[0]}, "
                            f"the images are {a.shape[1]}x{a.shape[0]}")

@@ -385,9 +385,8 @@ class _JobRunner:
                                  exc.path) from None
 
     def compare(self, job: CompareJob) -> tuple[dict[str, Any], bytes]:
-        from ..compare import ImageSizeMismatchError, compare_maps, heatmap, png_bytes, read_png
-        from ..renderers import RendererUnavailable, render_image
-        from ..renderers.reference import render
+        from ..compare import ImageSizeMismatchError, heatmap, png_bytes, read_png
+        from ..renderers import RendererUnavailable, compare_to_scene
         from ..scene import SceneError
 
         scene = self._scene(job.scene_json)
@@ -396,10 +395,7 @@ class _JobRunner:
         except Exception as exc:  # PIL's many decode errors
             raise JobFailedError("image", f"not a readable PNG ({exc})", "image") from None
         try:
-            reference = render(scene, self.library)
-            drawn = reference.image if job.renderer == "reference" else render_image(scene, job.renderer,
-                                                                                     self.library)
-            result, maps = compare_maps(drawn, other, reference.coverage_id(), tolerance=job.tolerance,
+            compared = compare_to_scene(scene, other, job.renderer, self.library, tolerance=job.tolerance,
                                         min_matching=job.min_matching)
         except SceneError as exc:
             raise JobFailedError("scene", exc.message, exc.path) from None
@@ -407,7 +403,7 @@ class _JobRunner:
             raise JobFailedError("renderer", str(exc)) from None
         except ImageSizeMismatchError as exc:  # the route checks the size first: a second guard
             raise JobFailedError("image_size", f"{exc} (the scene's viewport, then the image)", "image") from None
-        return result.to_dict(), png_bytes(heatmap(drawn, maps, job.tolerance))
+        return compared.comparison.to_dict(), png_bytes(heatmap(compared.drawn.image, compared.maps, job.tolerance))
 
     def explain(self, job: FeedbackJob) -> dict[str, Any]:
         from ..compare import read_png

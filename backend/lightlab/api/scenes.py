@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..meshes import AssetError, scene_triangles
+from ..renderers import refusal
 from ..scene import Scene, SceneError, SceneLimits, parse_scene
 from ..scene.model import AssetMesh
 from .cache import cache_key, canonical_json
@@ -110,10 +111,9 @@ def prepare(data: str | bytes | dict[str, Any], *, renderer: str, policy: SceneP
     if width * height > policy.max_viewport_pixels:
         raise ApiError(422, f"{where(prefix, 'viewport')}: {width} x {height} = {width * height} pixels is more "
                             f"than this server draws ({policy.max_viewport_pixels} pixels)", where(prefix, "viewport"))
-    if renderer == "opengl" and scene.per_fragment_lighting:
-        raise ApiError(422, f"{where(prefix, 'per_fragment_lighting')}: is the lab's extension, not OpenGL: the "
-                            "opengl renderer cannot draw it (use the reference renderer)",
-                       where(prefix, "per_fragment_lighting"))
+    refused = refusal(scene, renderer)
+    if refused is not None:
+        raise ApiError(422, f"{where(prefix, refused[0])}: {refused[1]}", where(prefix, refused[0]))
     total = 0
     for k, count in object_triangles(scene, triangles_of, prefix):
         total += count

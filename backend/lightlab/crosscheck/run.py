@@ -15,10 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from ..compare import Comparison, compare_maps, heatmap, png_bytes
+from ..compare import Comparison, heatmap, png_bytes
 from ..meshes import AssetError, AssetLibrary, Mesh
-from ..renderers import RendererUnavailable
-from ..renderers.reference import render
+from ..renderers import RendererUnavailable, compare_to_scene, render, render_image
 from ..scene import SceneError, parse_scene
 from .browser import BrowserError, lab_page, require_browser
 from .report import write_report
@@ -110,12 +109,11 @@ def check_one(item: CrossScene, draw: Callable[[dict[str, Any]], Any], out: Path
     stem = _slug(item.name)
     try:
         scene = parse_scene(item.scene)
-        reference = render(scene, assets)
+        reference = render(scene, "reference", assets)
     except SceneError as exc:
         result.error = f"invalid scene: {exc}"
         return result
     _save(out, result, "reference", f"{stem}.reference.png", png_bytes(reference.image))
-    coverage = reference.coverage_id()
     try:
         browser = draw(item.browser_scene if item.browser_scene is not None else item.scene)
     except BrowserError as exc:
@@ -124,24 +122,20 @@ def check_one(item: CrossScene, draw: Callable[[dict[str, Any]], Any], out: Path
     _save(out, result, "browser", f"{stem}.browser.png", png_bytes(browser))
     others = {"browser": browser}
     if with_opengl:
-        if scene.per_fragment_lighting:
-            result.notes.append("opengl skipped: per_fragment_lighting is not OpenGL")
-        else:
-            try:
-                from ..renderers.opengl import render_opengl
-
-                others["opengl"] = render_opengl(scene, assets)
-                _save(out, result, "opengl", f"{stem}.opengl.png", png_bytes(others["opengl"]))
-            except RendererUnavailable as exc:
-                result.notes.append(f"opengl skipped: {exc}")
+        try:
+            others["opengl"] = render_image(scene, "opengl", assets)
+            _save(out, result, "opengl", f"{stem}.opengl.png", png_bytes(others["opengl"]))
+        except RendererUnavailable as exc:  # per_fragment_lighting (renderers.refusal), or no Mesa here
+            result.notes.append(f"opengl skipped: {exc}")
     for label, image in others.items():
         try:
-            comparison, maps = compare_maps(reference.image, image, coverage)
+            compared = compare_to_scene(scene, image, "reference", assets, reference=reference)
         except ValueError as exc:
             result.error = f"{label}: {exc}"
             return result
-        result.comparisons[label] = comparison
-        _save(out, result, f"heatmap {label}", f"{stem}.heatmap-{label}.png", png_bytes(heatmap(reference.image, maps)))
+        result.comparisons[label] = compared.comparison
+        _save(out, result, f"heatmap {label}", f"{stem}.heatmap-{label}.png",
+              png_bytes(heatmap(reference.image, compared.maps)))
     return result
 
 

@@ -1,6 +1,10 @@
 """The renderers: `reference` (numpy) and `opengl` (Mesa's fixed-function pipeline), and `pyrender`
 (pyrender's physically based pipeline, the "then and now" comparison: not a fixed-function renderer).
 
+`render(scene, renderer)` is the one entry point (a `Frame` from each), `refusal(scene, renderer)` the
+one rule of what a renderer cannot draw, and `compare_to_scene` the one "draw this scene with that
+renderer and compare an image with it" that the CLI, the service and the cross-check use.
+
 `unavailable_renderers()` says which of them cannot run on this machine, and why, without drawing
 anything: the service lists them in `/api/health` and answers 501 for them at once.
 """
@@ -13,14 +17,15 @@ import importlib.util
 import os
 import subprocess
 import sys
-from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..compare import MIN_MATCHING, TOLERANCE, Comparison, ComparisonMaps, compare_maps
 from ..meshes import DEFAULT_LIBRARY, AssetLibrary
 from ..scene.model import Scene
-from .result import RenderResult
+from .result import Frame, RenderResult
 
 RENDERERS = ("reference", "opengl")
 PBR_RENDERERS = ("pyrender",)  # draws the scene by another model (renderers/pyrender_pbr.py), so not in RENDERERS
@@ -30,27 +35,70 @@ class RendererUnavailable(RuntimeError):  # noqa: N818 (it is a condition, not a
     """The renderer cannot run here (a library is missing) or cannot draw this scene."""
 
 
+def refusal(scene: Scene, renderer: str) -> tuple[str, str] | None:
+    """Why `renderer` cannot draw `scene` whatever is installed, as (JSON path, reason), or None."""
+    if renderer == "opengl" and scene.per_fragment_lighting:
+        return ("per_fragment_lighting", "is the lab's extension, not OpenGL: the opengl renderer cannot draw it "
+                                         "(use the reference renderer)")
+    return None
+
+
+def render(scene: Scene, renderer: str = "reference", assets: AssetLibrary = DEFAULT_LIBRARY) -> Frame:
+    """`scene` drawn by the named renderer; RendererUnavailable where it cannot (`refusal`, or a library
+    that is missing)."""
+    refused = refusal(scene, renderer)
+    if refused is not None:
+        raise RendererUnavailable(f"{refused[0]}: {refused[1]}")
+    if renderer == "reference":
+        from .reference import render as render_reference
+
+        result = render_reference(scene, assets)
+        return Frame(renderer, result.image, result.depth, result.coverage_id())
+    if renderer == "opengl":
+        from ..raster.depth import DEPTH_MAX
+        from .opengl import render_opengl_buffers
+
+        image, stored = render_opengl_buffers(scene, assets)
+        return Frame(renderer, image, stored / DEPTH_MAX, None)
+    if renderer == "pyrender":
+        from .pyrender_pbr import render_pyrender
+
+        return Frame(renderer, render_pyrender(scene, assets), None, None)
+    raise ValueError(f"unknown renderer {renderer!r} (available: {', '.join(RENDERERS + PBR_RENDERERS)})")
+
+
 def render_image(
     scene: Scene, renderer: str = "reference", assets: AssetLibrary = DEFAULT_LIBRARY
 ) -> NDArray[np.uint8]:
     """The (H, W, 3) uint8 image of `scene`, row 0 at the top, from the named renderer."""
-    return _renderer(renderer)(scene, assets)
+    if renderer == "opengl" and refusal(scene, renderer) is None:
+        from .opengl import render_opengl  # no depth read back when only the image is asked for
+
+        return render_opengl(scene, assets)
+    return render(scene, renderer, assets).image
 
 
-def _renderer(name: str) -> Callable[[Scene, AssetLibrary], NDArray[np.uint8]]:
-    if name == "reference":
-        from .reference import render
+@dataclass(frozen=True)
+class SceneComparison:
+    """`image` against `scene` drawn by a renderer: the comparison, its maps, and the frame drawn."""
 
-        return lambda scene, assets: render(scene, assets).image
-    if name == "opengl":
-        from .opengl import render_opengl
+    comparison: Comparison
+    maps: ComparisonMaps
+    drawn: Frame
 
-        return render_opengl
-    if name == "pyrender":
-        from .pyrender_pbr import render_pyrender
 
-        return render_pyrender
-    raise ValueError(f"unknown renderer {name!r} (available: {', '.join(RENDERERS + PBR_RENDERERS)})")
+def compare_to_scene(scene: Scene, image: NDArray[np.uint8], renderer: str = "reference",
+                     assets: AssetLibrary = DEFAULT_LIBRARY, *, tolerance: int = TOLERANCE,
+                     min_matching: float = MIN_MATCHING, reference: Frame | None = None) -> SceneComparison:
+    """Draw `scene` with `renderer` and compare `image` (H, W, 3) uint8 with it under the lab's rule
+    (docs/rasterization.md), the edge rule judged with the reference's triangle ids. `reference` is the
+    reference's frame of the same scene where the caller has it already (it is not drawn again)."""
+    drawn = reference if renderer == "reference" and reference is not None else render(scene, renderer, assets)
+    coverage = drawn.coverage
+    if coverage is None:
+        coverage = (reference if reference is not None else render(scene, "reference", assets)).coverage
+    comparison, maps = compare_maps(drawn.image, image, coverage, tolerance=tolerance, min_matching=min_matching)
+    return SceneComparison(comparison, maps, drawn)
 
 
 # --------------------------------------------------------------------------- availability
@@ -152,5 +200,5 @@ def unavailable_renderers() -> dict[str, str]:
     return dict(_unavailable())
 
 
-__all__ = ["PBR_RENDERERS", "RENDERERS", "RenderResult", "RendererUnavailable", "render_image",
-           "unavailable_renderers"]
+__all__ = ["PBR_RENDERERS", "RENDERERS", "Frame", "RenderResult", "RendererUnavailable", "SceneComparison",
+           "compare_to_scene", "refusal", "render", "render_image", "unavailable_renderers"]

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from ..meshes import DEFAULT_LIBRARY, AssetLibrary, Mesh, build_mesh
 from ..scene.model import Light, OrthoCamera, Rotate, Scale, Scene, Translate
 from ..transforms import frustum_bounds, view_matrix
-from . import RendererUnavailable
+from . import RendererUnavailable, refusal
 
 _INSTALL_HINT = (
     "the opengl renderer needs Mesa's OSMesa and PyOpenGL >= 3.1.7: "
@@ -205,11 +205,9 @@ def render_opengl_buffers(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY) 
 
 
 def _render(scene: Scene, assets: AssetLibrary, read_depth: bool) -> tuple[NDArray[np.uint8], NDArray[np.int64] | None]:
-    if scene.per_fragment_lighting:
-        raise RendererUnavailable(
-            "per_fragment_lighting is the lab's extension, not OpenGL: the opengl renderer cannot draw it "
-            "(use the reference renderer)"
-        )
+    refused = refusal(scene, "opengl")
+    if refused is not None:
+        raise RendererUnavailable(f"{refused[0]}: {refused[1]}")
     meshes = [build_mesh(o.mesh, assets, f"objects[{k}].mesh") for k, o in enumerate(scene.objects)]
     width, height = scene.viewport.width, scene.viewport.height
     with _lock:

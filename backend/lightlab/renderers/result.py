@@ -48,3 +48,22 @@ class RenderResult:
         """(H, W) int64: one number per (object, triangle), -1 where no triangle covers the pixel."""
         ids = self.object_id.astype(np.int64) * (1 << 32) + self.triangle_id.astype(np.int64)
         return np.where(self.object_id < 0, -1, ids)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """What every renderer returns through `renderers.render`: the image, and the depth and which
+    triangle covers each pixel where the renderer knows them.
+
+    renderer : the renderer's name
+    image    : (H, W, 3) uint8, row 0 at the top
+    depth    : (H, W) float64 the stored depth of each pixel (24 bits, as a fraction; 1 where nothing
+               is drawn), from the reference and from Mesa; None from pyrender
+    coverage : (H, W) int64 one number per (object, triangle), -1 where none (`RenderResult.coverage_id`),
+               from the reference only (the comparison's edge rule is judged with the reference's)
+    """
+
+    renderer: str
+    image: NDArray[np.uint8]
+    depth: NDArray[np.float64] | None
+    coverage: NDArray[np.int64] | None

@@ -17,7 +17,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import AfterValidator, AwareDatetime, BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import AwareDatetime, BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from ..meshes import DEFAULT_LIBRARY, AssetError, AssetLibrary
 from ..resources import package_path
@@ -25,29 +25,11 @@ from ..scene import Scene, SceneError, parse_scene
 from ..scene.model import AssetMesh
 from ..scene.validate import format_path
 from .course import COURSE_FILE, Course, load_course
+from .metadata import Author, Description, Slug, Tags, Title
 
 LESSONS_DIR = package_path("presets", "lessons")
-SLUG_PATTERN = r"^[a-z0-9]+(?:-[a-z0-9]+)*$"
-SLUG_MAX = 64
-TAG_PATTERN = SLUG_PATTERN
-TAG_MAX = 40
 
 log = logging.getLogger("lightlab.presets")
-
-Tag = Annotated[str, Field(pattern=TAG_PATTERN, min_length=1, max_length=TAG_MAX)]
-
-
-def _unique(tags: list[str]) -> list[str]:
-    seen: set[str] = set()
-    for i, tag in enumerate(tags):
-        if tag in seen:
-            raise ValueError(f"tag {tag!r} is listed twice (item {i})")
-        seen.add(tag)
-    return tags
-
-
-# Lowercase slugs, each at most once: a lesson's and an instructor preset's (api/schemas.py).
-Tags = Annotated[list[Tag], Field(max_length=20), AfterValidator(_unique)]
 
 
 class Region(BaseModel):
@@ -84,10 +66,10 @@ class LessonFile(BaseModel):
 
     model_config = ConfigDict(extra="forbid", strict=True)
 
-    slug: str = Field(pattern=SLUG_PATTERN, max_length=SLUG_MAX)
-    title: str = Field(min_length=1, max_length=200)
-    description: str = Field(max_length=4000)
-    author: str = Field(max_length=200)
+    slug: Slug
+    title: Title
+    description: Description
+    author: Author
     tags: Tags
     created: AwareDatetime
     updated: AwareDatetime

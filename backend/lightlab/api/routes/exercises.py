@@ -30,7 +30,7 @@ from starlette.concurrency import run_in_threadpool
 from ...db import crud
 from ...db.models import NAME_LENGTH, Exercise, ExerciseVersion
 from ...exercises import Tolerance, UnlockedPathError, check_unlocked, filled, first_locked_change, is_unlocked
-from ...presets import SLUG_MAX, SLUG_PATTERN
+from ...presets.metadata import SLUG_MAX, SLUG_PATTERN
 from ..cache import cache_key, etag_matches
 from ..deps import AppState, InstructorDep, SessionDep, StateDep, bearer, require_instructor
 from ..errors import ApiError, responses, stale_version

@@ -17,8 +17,9 @@ from sqlalchemy.exc import SQLAlchemyError
 
 from ...db import crud
 from ...db.models import Preset, PresetVersion
-from ...presets import SLUG_MAX, SLUG_PATTERN, Lesson
+from ...presets import Lesson
 from ...presets.course import Course
+from ...presets.metadata import SLUG_MAX, SLUG_PATTERN
 from ..database import database_unavailable
 from ..deps import AppState, InstructorDep, SessionDep, StateDep
 from ..errors import ApiError, responses, stale_version

@@ -19,7 +19,7 @@ from fastapi import APIRouter, Header, Path, Request, Response
 from starlette.concurrency import run_in_threadpool
 
 from ...db import crud
-from ...presets import SLUG_MAX, SLUG_PATTERN
+from ...presets.metadata import SLUG_MAX, SLUG_PATTERN
 from ..cache import etag_matches
 from ..deps import AppState, StateDep
 from ..errors import ApiError, responses

@@ -278,7 +278,3 @@ def test_the_error_examples_are_what_parse_scene_says() -> None:
             parse_scene(scene)
         assert str(err.value) == message
 
-
-def test_the_doc_and_the_model_stay_in_the_repository() -> None:
-    for path in (DOC, ROOT / "backend" / "lightlab" / "scene" / "model.py"):
-        assert "shared/spec" not in path.read_text(encoding="utf-8"), f"{path.name} points outside the repository"

@@ -1,6 +1,6 @@
 """The conformance corpus: every scene of tests/conformance/scenes/ drawn by the reference renderer
 and by Mesa's fixed-function pipeline (the `opengl` renderer) must agree with no non-matching pixel
-at all (the spec's goal between the two; "Comparing two images of one scene" judged with the
+at all (the lab's goal between the two; the comparison of docs/rasterization.md judged with the
 reference's triangle-id buffer), and with the depth test on, the 24-bit depth buffers must be
 equal at every pixel: the reference computes Mesa's float32 depth (raster/depth.py), so a depth
 that differs anywhere is a difference in the pipeline even where the image does not show it.
@@ -47,7 +47,7 @@ THRESHOLD_DIR = SCENE_DIR.parent / "thresholds"
 SCENES = sorted(SCENE_DIR.glob("*.json")) + sorted(THRESHOLD_DIR.glob("*.json"))
 NAME = re.compile(r"^\d{2}-[a-z0-9]+(-[a-z0-9]+)*\.json$")
 
-# Scenes on which Mesa 22.3.6 (llvmpipe) itself departs from the spec, each with the reason; they
+# Scenes on which Mesa 22.3.6 (llvmpipe) itself departs from the scene format, each with the reason; they
 # are strict xfails, so a fix (in Mesa, or a workaround in renderers/opengl.py) makes them fail
 # loudly as XPASS until they are taken off this list. (The two Mesa color-material bugs found so far
 # are worked around in renderers/opengl.py `_draw`, so the list is empty.)

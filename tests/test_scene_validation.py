@@ -1,5 +1,5 @@
 """Scene validation: every kind of bad input names the JSON path of the first bad value with a
-useful message, and the defaults are the spec's."""
+useful message, and the defaults are the scene format's (docs/scene-format.md)."""
 
 from __future__ import annotations
 

@@ -3,7 +3,7 @@
 Each scene of the conformance corpus (tests/conformance/scenes) and of the per-fragment lighting
 scenes here (tests/browser/scenes) is opened through `window.lightlab.loadScene`, the canvas is
 read back with `snapshot()`, and the image must *agree* with `lightlab.renderers.reference` under
-the spec's comparison (`lightlab.compare.compare_maps`, with the reference's triangle-id buffer for
+the lab's comparison (docs/rasterization.md: `lightlab.compare.compare_maps`, with the reference's triangle-id buffer for
 the edge rule). On a disagreement both images, the heatmap and the figures are kept under
 artifacts/browser/<scene>/.
 

@@ -221,7 +221,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path)
     p.set_defaults(run=_schema)
 
-    p = sub.add_parser("compare", help="compare two PNGs under the lab's rule (docs/rasterization.md); exit 1 when they disagree")
+    p = sub.add_parser("compare", help="compare two PNGs under the lab's rule (docs/rasterization.md); "
+                                       "exit 1 when they disagree")
     p.add_argument("a", type=Path, help="the reference image")
     p.add_argument("b", type=Path)
     p.add_argument("--scene", type=Path, help="the scene, for the reference's triangle-id buffer (the edge rule); "

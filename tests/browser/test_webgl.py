@@ -3,8 +3,8 @@
 Each scene of the conformance corpus (tests/conformance/scenes) and of the per-fragment lighting
 scenes here (tests/browser/scenes) is opened through `window.lightlab.loadScene`, the canvas is
 read back with `snapshot()`, and the image must *agree* with `lightlab.renderers.reference` under
-the lab's comparison (docs/rasterization.md: `lightlab.compare.compare_maps`, with the reference's triangle-id buffer for
-the edge rule). On a disagreement both images, the heatmap and the figures are kept under
+the lab's comparison (docs/rasterization.md: `lightlab.compare.compare_maps`, with the reference's
+triangle-id buffer for the edge rule). On a disagreement both images, the heatmap and the figures are kept under
 artifacts/browser/<scene>/.
 
 Also: the automation interface (links, getScene, errors), and that dragging a slider on a

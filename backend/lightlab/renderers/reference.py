@@ -140,22 +140,22 @@ def render(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY, *, terms: Colle
     # face the viewer go first and then those of the rest that are not hidden behind them.
     buffer = DepthBuffer(width, height, scene.depth_test)
     z_planes = depth_planes(prims.down, prims.fixed)
-    passes = [culled]
+
+    def draw(skipped: NDArray[np.bool_] | None) -> None:
+        for frags in cover_chunks(prims.fixed, width, height, skipped):
+            depth = depth_at(z_planes, frags.triangle, frags.x, height - 1 - frags.y) if scene.depth_test else None
+            buffer.draw(frags.y * width + frags.x, frags.triangle, depth)
+
     if scene.depth_test:
         skip = np.zeros(len(front_facing), dtype=np.bool_) if culled is None else culled
-        passes = [skip | ~front_facing, skip | front_facing]
-    for k, skipped in enumerate(passes):
-        if k == 1:
-            assert skipped is not None
-            rest = np.flatnonzero(~skipped)
-            box = pixel_box(prims.fixed[rest], width, height)
-            hidden = buffer.hidden(nearest_depth(z_planes, prims.down)[rest], box)
-            skipped = skipped.copy()
-            skipped[rest[hidden]] = True
-        for frags in cover_chunks(prims.fixed, width, height, skipped):
-            pixel = frags.y * width + frags.x
-            depth = depth_at(z_planes, frags.triangle, frags.x, height - 1 - frags.y) if scene.depth_test else None
-            buffer.draw(pixel, frags.triangle, depth)
+        draw(skip | ~front_facing)
+        later = skip | front_facing
+        rest = np.flatnonzero(~later)
+        hidden = buffer.hidden(nearest_depth(z_planes, prims.down)[rest], pixel_box(prims.fixed[rest], width, height))
+        later[rest[hidden]] = True
+        draw(later)
+    else:
+        draw(culled)
     visible = buffer.visible()
     if not len(visible.pixel):
         return result

@@ -15,6 +15,9 @@ Writes, all from the Python implementation (the source of truth):
 - `frontend/src/scene/field-order.gen.json`: each model's fields in definition order. The committed
   JSON Schema lists properties sorted by name, but pydantic reports the first bad field in definition
   order and lists allowed fields in that order, so the browser's validator needs it.
+- `frontend/src/app/comparison-rule.gen.json`: the comparison's rule (`lightlab.compare`: a channel's
+  tolerance in 1/255 steps, the share of pixels that must match) and how far an exercise may loosen it
+  (`lightlab.exercises`), which the page shows and checks a tolerance form against.
 
 NaN and infinities, which JSON cannot hold, are written as `{"$number": "NaN" | "Infinity" | "-Infinity"}`.
 """
@@ -33,7 +36,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel
 
-from lightlab import lighting, transforms
+from lightlab import compare, exercises, lighting, transforms
 from lightlab.meshes import primitives
 from lightlab.scene import SceneError, parse_scene
 from lightlab.scene import model as m
@@ -41,6 +44,7 @@ from lightlab.scene import model as m
 ROOT = Path(__file__).resolve().parents[1]
 VECTORS = ROOT / "tests" / "vectors"
 FIELD_ORDER_PATH = ROOT / "frontend" / "src" / "scene" / "field-order.gen.json"
+COMPARISON_RULE_PATH = ROOT / "frontend" / "src" / "app" / "comparison-rule.gen.json"
 
 F = "lightlab-scene/1"
 NAN, INF = float("nan"), float("inf")
@@ -538,6 +542,21 @@ def _models_in(annotation: Any) -> list[type[BaseModel]]:
     return [found for arg in typing.get_args(annotation) for found in _models_in(arg)]
 
 
+# ---------------------------------------------------------------- the comparison's rule
+
+
+def comparison_rule() -> dict[str, Any]:
+    """The rule two renders agree by, and the ranges an exercise's tolerance may take (each `[lo, hi]`)."""
+    return {
+        "tolerance": compare.TOLERANCE,
+        "min_matching": compare.MIN_MATCHING,
+        "exercise_limits": {
+            "max_channel_diff": list(exercises.MAX_CHANNEL_DIFF_RANGE),
+            "min_matching": list(exercises.MIN_MATCHING_RANGE),
+        },
+    }
+
+
 # ---------------------------------------------------------------- writing
 
 
@@ -556,6 +575,7 @@ def outputs() -> dict[Path, str]:
         VECTORS / "primitives.json": _lines(primitive_vectors()),
         VECTORS / "lighting.json": json.dumps(light, separators=(",", ":"), allow_nan=False) + "\n",
         FIELD_ORDER_PATH: json.dumps(field_order(), indent=2) + "\n",
+        COMPARISON_RULE_PATH: json.dumps(comparison_rule(), indent=2, allow_nan=False) + "\n",
     }
 
 

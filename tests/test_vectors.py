@@ -1,6 +1,7 @@
-"""The shared vectors (tests/vectors/*.json, frontend/src/scene/field-order.gen.json) are what
-scripts/gen_vectors.py makes from the Python reference now: a change to the validator's messages, the
-defaults, the primitives or the lighting equation must be carried to the browser's tests."""
+"""The shared vectors (tests/vectors/*.json, frontend/src/scene/field-order.gen.json,
+frontend/src/app/comparison-rule.gen.json) are what scripts/gen_vectors.py makes from the Python reference
+now: a change to the validator's messages, the defaults, the primitives, the lighting equation or the
+comparison's rule must be carried to the browser."""
 
 from __future__ import annotations
 

@@ -10,8 +10,8 @@
  */
 import type { FilledScene } from '../scene';
 import {
-  blobOfDataUrl, fetchComparison, fetchRender, figureRows, fitZoom, formatZoom, RENDERERS, rendererLimit, verdictText,
-  ZOOM_STEPS,
+  blobOfDataUrl, fetchComparison, fetchRender, figureRows, fitZoom, formatZoom, RENDERERS, rendererLimit, TOLERANCE,
+  verdictText, ZOOM_STEPS,
   type CompareResult, type ServerRenderer,
 } from './comparison';
 import { button, h } from './dom';
@@ -51,7 +51,7 @@ function legend(): HTMLElement {
   return h('div', { class: 'legend', 'aria-label': 'heatmap colors' },
     h('strong', {}, 'Heatmap'),
     h('span', { class: 'item' }, swatch('same'), 'identical (the service\'s image, dimmed)'),
-    h('span', { class: 'item' }, swatch('within'), 'differs, but matches: dark blue (1/255) to cyan (3/255 or more)'),
+    h('span', { class: 'item' }, swatch('within'), `differs, but matches: dark blue (1/255) to cyan (${TOLERANCE}/255 or more)`),
     h('span', { class: 'item' }, swatch('edge'), 'does not match, on an edge (allowed)'),
     h('span', { class: 'item' }, swatch('inside'), 'does not match, inside a triangle (never allowed)'));
 }

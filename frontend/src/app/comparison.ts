@@ -4,19 +4,21 @@
  * the canvas's PNG for the figures and the heatmap), the verdict rule and the figures as text.
  *
  * The rule ("Comparing two images of one scene"): a pixel matches when some pixel of its 3x3
- * neighborhood in the other image is within 3/255 in every channel; two renders agree when at least
- * 99.9% of the pixels of each match the other and no non-matching pixel lies inside a triangle.
+ * neighborhood in the other image is within TOLERANCE/255 in every channel; two renders agree when at
+ * least MIN_MATCHING of the pixels of each match the other and no non-matching pixel lies inside a triangle.
  */
 import type { FilledScene } from '../scene';
+import rule from './comparison-rule.gen.json';
 import { request, ServiceError } from './service';
 
 export const RENDERERS = ['reference', 'opengl'] as const;
 export type ServerRenderer = (typeof RENDERERS)[number];
 
+// The rule is lightlab.compare's, written out by scripts/gen_vectors.py: the page explains the service's verdict.
 /** In 1/255 steps: a channel may differ this much and still match. */
-export const TOLERANCE = 3;
+export const TOLERANCE: number = rule.tolerance;
 /** The fraction of each image's pixels that must match the other. */
-export const MIN_MATCHING = 0.999;
+export const MIN_MATCHING: number = rule.min_matching;
 
 /** The figures of `POST /api/compare` (A is the service's render, B the canvas). */
 export interface Figures {

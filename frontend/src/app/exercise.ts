@@ -11,7 +11,8 @@ import { sameValue, type Editor } from './controls/form';
 import { getAt, setAt, type Path } from './dom';
 import { fieldInfo, glName } from './fields';
 import { lightName } from './gl-call';
-import { formatPercent } from './comparison';
+import { formatPercent, MIN_MATCHING, TOLERANCE } from './comparison';
+import rule from './comparison-rule.gen.json';
 import { authorized, call, type Credentials } from './instructor';
 import { ServiceError } from './service';
 
@@ -242,15 +243,30 @@ export function withValue(scene: FilledScene, key: string, value: unknown): Fill
 // ---------------------------------------------------------------- the service's records
 
 export interface Tolerance {
-  /** 1/255 steps a channel may differ by and still match: 3..64 */
+  /** 1/255 steps a channel may differ by and still match: within TOLERANCE_LIMITS.max_channel_diff */
   max_channel_diff: number;
-  /** the share of each image's pixels that must match: 0.9..0.999 */
+  /** the share of each image's pixels that must match: within TOLERANCE_LIMITS.min_matching */
   min_matching: number;
 }
 
 /** The format's own rule ("Comparing two images of one scene"). */
-export const FORMAT_RULE: Tolerance = { max_channel_diff: 3, min_matching: 0.999 };
-export const TOLERANCE_LIMITS = { max_channel_diff: [3, 64], min_matching: [0.9, 0.999] } as const;
+export const FORMAT_RULE: Tolerance = { max_channel_diff: TOLERANCE, min_matching: MIN_MATCHING };
+
+type Limits = readonly [lo: number, hi: number];
+
+function limits(name: string, range: readonly number[]): Limits {
+  const [lo, hi] = range;
+  if (range.length !== 2 || lo === undefined || hi === undefined || !(lo <= hi)) {
+    throw new Error(`comparison-rule.gen.json: exercise_limits.${name} is ${JSON.stringify(range)}, not [lo, hi]`);
+  }
+  return [lo, hi];
+}
+
+/** How far an exercise may loosen the rule (lightlab.exercises, written out by scripts/gen_vectors.py): [lo, hi]. */
+export const TOLERANCE_LIMITS: Readonly<Record<keyof Tolerance, Limits>> = {
+  max_channel_diff: limits('max_channel_diff', rule.exercise_limits.max_channel_diff),
+  min_matching: limits('min_matching', rule.exercise_limits.min_matching),
+};
 
 /** What a student gets: no target scene. */
 export interface ExercisePublic {

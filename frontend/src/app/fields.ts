@@ -8,7 +8,9 @@
  * (`lights.*.spot_cutoff`). A Vitest test walks the committed schema and fails for a leaf field
  * with no entry here, so a new field of the format cannot appear in the page without its name.
  */
-import type { FilledLight, FilledObject, FilledScene, TransformOp } from '../scene';
+import { fieldAt, type FilledColorMaterial, type FilledLight, type FilledObject, type FilledScene, type SchemaNode,
+  type TransformOp } from '../scene';
+import { modelSchema, propertyOf, refName } from '../scene/schema';
 import type { Path } from './dom';
 import { cBool, cFloat, cVector, enableCall, lightName } from './gl-call';
 
@@ -133,18 +135,71 @@ const transformOp = (owner: 'light' | 'object') => (s: FilledScene, at: Where): 
     : `gluLookAt(…); glPushMatrix(); … ${transformCall(op)} … /* draw the mesh */ glPopMatrix();`;
 };
 
+// ---------------------------------------------------------------- the format's own facts, from its schema
+
+/**
+ * The values the format allows at `path` in `scene`, in the schema's order: the field's enum, or,
+ * for the field that picks a member of a union (a camera's projection), each member's const.
+ */
+export function formatValues(scene: FilledScene, path: Path): string[] {
+  const field = fieldAt(scene, path);
+  if (field === null) throw new Error(`fields: ${path.join('.')} is not a field of the scene format`);
+  const strings = (values: readonly unknown[]): string[] => values.filter((v): v is string => typeof v === 'string');
+  if (field.node.enum !== undefined) return strings(field.node.enum);
+  const union = field.node.const !== undefined ? fieldAt(scene, path.slice(0, -1))?.node.oneOf : undefined;
+  const values = strings((union ?? []).map((member) =>
+    member.$ref === undefined ? undefined : modelSchema(refName(member.$ref)).properties?.[field.name]?.const));
+  if (values.length === 0) throw new Error(`fields: the schema lists no values for ${path.join('.')}`);
+  return values;
+}
+
+/** The number member of a field's schema: spot_cutoff's cone (its other member is 180), a back shininess (not null). */
+function numberNode(model: string, field: string): SchemaNode {
+  const node = propertyOf(model, field);
+  return node.anyOf?.find((member) => member.type === 'number' || member.type === 'integer') ?? node;
+}
+
+/**
+ * A slider whose ends are the format's own bounds of `model.field`; `ends` replaces an end where the
+ * format has none or where its bound is more than a slider can pick well (a tessellation's 512).
+ */
+function formatSlider(model: string, field: string, step: number,
+  ends: Partial<Pick<Slider, 'min' | 'max'>> = {}): Slider {
+  const node = numberNode(model, field);
+  const min = ends.min ?? node.minimum;
+  const max = ends.max ?? node.maximum;
+  if (min === undefined || max === undefined) {
+    const end = min === undefined ? 'minimum' : 'maximum';
+    throw new Error(`fields: the schema gives ${model}.${field} no ${end} for a slider's end`);
+  }
+  return { min, max, step };
+}
+
+/** GL_SPOT_CUTOFF's cone, in degrees (0 to 90), and the one value outside it: no cone (180). */
+export const CONE = formatSlider('Light', 'spot_cutoff', 0.5);
+export const NO_CONE = ((): number => {
+  const value = propertyOf('Light', 'spot_cutoff').anyOf?.find((member) => member.const !== undefined)?.const;
+  if (typeof value !== 'number') throw new Error('fields: the schema gives Light.spot_cutoff no value for "no cone"');
+  return value;
+})();
+
+/** A tessellation slider's far end: fine enough for smooth Gouraud shading, well inside the format's bound. */
+const DIVISIONS_MAX = 128;
+
 // ---------------------------------------------------------------- value names
 
-export const FACES = { front: 'GL_FRONT', back: 'GL_BACK', front_and_back: 'GL_FRONT_AND_BACK' } as const;
+export const FACES = {
+  front: 'GL_FRONT', back: 'GL_BACK', front_and_back: 'GL_FRONT_AND_BACK',
+} as const satisfies Record<FilledColorMaterial['face'], string>;
 export const COLOR_MATERIAL_MODES = {
   emission: 'GL_EMISSION', ambient: 'GL_AMBIENT', diffuse: 'GL_DIFFUSE', specular: 'GL_SPECULAR',
   ambient_and_diffuse: 'GL_AMBIENT_AND_DIFFUSE',
-} as const;
+} as const satisfies Record<FilledColorMaterial['mode'], string>;
 export const FRAMES = {
   world: 'world frame (fixed)',
   eye: 'eye frame (moves with you)',
   model: 'model frame (own transform)',
-} as const;
+} as const satisfies Record<FilledLight['frame'], string>;
 
 const ANY = 'any finite number';
 const RGBA_RANGE = 'any numbers (clamped only at the end)';
@@ -322,27 +377,28 @@ const FIELDS: Record<string, FieldInfo> = {
     call: lightfv('GL_SPOT_DIRECTION', 'spot_direction'),
   },
   'lights.*.spot_exponent': {
-    gl: 'GL_SPOT_EXPONENT', label: 'spot exponent', slider: { min: 0, max: 128, step: 1 },
+    gl: 'GL_SPOT_EXPONENT', label: 'spot exponent', slider: formatSlider('Light', 'spot_exponent', 1),
     help: 'How fast the light falls off from the cone\'s axis: spot = (-L · direction)^exponent.',
     call: lightf('GL_SPOT_EXPONENT', 'spot_exponent'),
   },
   'lights.*.spot_cutoff': {
-    gl: 'GL_SPOT_CUTOFF', label: 'spot cutoff', unit: '°', range: '0 to 90, or 180 (no cone)', slider: { min: 0, max: 90, step: 0.5 },
-    help: 'The cone\'s half-angle: outside it the light gives nothing. 180 means no cone (a point or directional light).',
+    gl: 'GL_SPOT_CUTOFF', label: 'spot cutoff', unit: '°', range: `${CONE.min} to ${CONE.max}, or ${NO_CONE} (no cone)`,
+    slider: CONE,
+    help: `The cone's half-angle: outside it the light gives nothing. ${NO_CONE} means no cone (a point or directional light).`,
     call: lightf('GL_SPOT_CUTOFF', 'spot_cutoff'),
   },
   'lights.*.constant_attenuation': {
-    gl: 'GL_CONSTANT_ATTENUATION', label: 'constant (kc)', slider: { min: 0, max: 4, step: 0.01 },
+    gl: 'GL_CONSTANT_ATTENUATION', label: 'constant (kc)', slider: formatSlider('Light', 'constant_attenuation', 0.01, { max: 4 }),
     help: 'kc in att = 1 / (kc + kl·d + kq·d²); for positional lights only.',
     call: lightf('GL_CONSTANT_ATTENUATION', 'constant_attenuation'),
   },
   'lights.*.linear_attenuation': {
-    gl: 'GL_LINEAR_ATTENUATION', label: 'linear (kl)', slider: { min: 0, max: 2, step: 0.01 },
+    gl: 'GL_LINEAR_ATTENUATION', label: 'linear (kl)', slider: formatSlider('Light', 'linear_attenuation', 0.01, { max: 2 }),
     help: 'kl in att = 1 / (kc + kl·d + kq·d²): falls off with distance d.',
     call: lightf('GL_LINEAR_ATTENUATION', 'linear_attenuation'),
   },
   'lights.*.quadratic_attenuation': {
-    gl: 'GL_QUADRATIC_ATTENUATION', label: 'quadratic (kq)', slider: { min: 0, max: 2, step: 0.01 },
+    gl: 'GL_QUADRATIC_ATTENUATION', label: 'quadratic (kq)', slider: formatSlider('Light', 'quadratic_attenuation', 0.01, { max: 2 }),
     help: 'kq in att = 1 / (kc + kl·d + kq·d²): falls off with the distance squared, as real light does.',
     call: lightf('GL_QUADRATIC_ATTENUATION', 'quadratic_attenuation'),
   },
@@ -397,17 +453,17 @@ const FIELDS: Record<string, FieldInfo> = {
     call: meshCall('geometry'),
   },
   'objects.*.mesh.radius': { gl: 'radius', label: 'sphere radius', range: '> 0', slider: { min: 0.05, max: 5, step: 0.05 }, help: 'The sphere\'s radius.', call: meshCall('radius') },
-  'objects.*.mesh.slices': { gl: 'slices', label: 'slices (around)', integer: true, slider: { min: 3, max: 128, step: 1 }, help: 'Divisions around the y axis: more slices, smoother Gouraud shading.', call: meshCall('slices') },
-  'objects.*.mesh.stacks': { gl: 'stacks', label: 'stacks (pole to pole)', integer: true, slider: { min: 2, max: 128, step: 1 }, help: 'Divisions from pole to pole.', call: meshCall('stacks') },
+  'objects.*.mesh.slices': { gl: 'slices', label: 'slices (around)', integer: true, slider: formatSlider('SphereMesh', 'slices', 1, { max: DIVISIONS_MAX }), help: 'Divisions around the y axis: more slices, smoother Gouraud shading.', call: meshCall('slices') },
+  'objects.*.mesh.stacks': { gl: 'stacks', label: 'stacks (pole to pole)', integer: true, slider: formatSlider('SphereMesh', 'stacks', 1, { max: DIVISIONS_MAX }), help: 'Divisions from pole to pole.', call: meshCall('stacks') },
   'objects.*.mesh.size': { gl: 'size', label: 'cube edge', range: '> 0', slider: { min: 0.05, max: 5, step: 0.05 }, help: 'The length of the cube\'s edges.', call: meshCall('size') },
   'objects.*.mesh.width': { gl: 'width', label: 'plane width (x)', range: '> 0', slider: { min: 0.1, max: 20, step: 0.1 }, help: 'The plane\'s extent along x.', call: meshCall('width') },
   'objects.*.mesh.depth': { gl: 'depth', label: 'plane depth (z)', range: '> 0', slider: { min: 0.1, max: 20, step: 0.1 }, help: 'The plane\'s extent along z.', call: meshCall('depth') },
-  'objects.*.mesh.nx': { gl: 'nx', label: 'columns', integer: true, slider: { min: 1, max: 128, step: 1 }, help: 'Quads along x: a finer grid shows a spotlight\'s cone under Gouraud shading.', call: meshCall('nx') },
-  'objects.*.mesh.nz': { gl: 'nz', label: 'rows', integer: true, slider: { min: 1, max: 128, step: 1 }, help: 'Quads along z.', call: meshCall('nz') },
+  'objects.*.mesh.nx': { gl: 'nx', label: 'columns', integer: true, slider: formatSlider('PlaneMesh', 'nx', 1, { max: DIVISIONS_MAX }), help: 'Quads along x: a finer grid shows a spotlight\'s cone under Gouraud shading.', call: meshCall('nx') },
+  'objects.*.mesh.nz': { gl: 'nz', label: 'rows', integer: true, slider: formatSlider('PlaneMesh', 'nz', 1, { max: DIVISIONS_MAX }), help: 'Quads along z.', call: meshCall('nz') },
   'objects.*.mesh.major_radius': { gl: 'major_radius', label: 'ring radius', range: '> 0', slider: { min: 0.05, max: 5, step: 0.05 }, help: 'From the torus\'s centre to the middle of its tube.', call: meshCall('major radius') },
   'objects.*.mesh.minor_radius': { gl: 'minor_radius', label: 'tube radius', range: '> 0', slider: { min: 0.01, max: 3, step: 0.01 }, help: 'The radius of the tube.', call: meshCall('minor radius') },
-  'objects.*.mesh.sides': { gl: 'sides', label: 'sides (around the tube)', integer: true, slider: { min: 3, max: 128, step: 1 }, help: 'Divisions around the tube.', call: meshCall('sides') },
-  'objects.*.mesh.rings': { gl: 'rings', label: 'rings (around the hole)', integer: true, slider: { min: 3, max: 128, step: 1 }, help: 'Divisions around the ring.', call: meshCall('rings') },
+  'objects.*.mesh.sides': { gl: 'sides', label: 'sides (around the tube)', integer: true, slider: formatSlider('TorusMesh', 'sides', 1, { max: DIVISIONS_MAX }), help: 'Divisions around the tube.', call: meshCall('sides') },
+  'objects.*.mesh.rings': { gl: 'rings', label: 'rings (around the hole)', integer: true, slider: formatSlider('TorusMesh', 'rings', 1, { max: DIVISIONS_MAX }), help: 'Divisions around the ring.', call: meshCall('rings') },
   'objects.*.mesh.asset': {
     gl: 'mesh file', label: 'asset', range: 'a shipped name or an upload\'s id',
     help: 'A mesh shipped with the lab (teapot, gem) or one you uploaded (OBJ, STL, PLY, OFF, GLB).',
@@ -434,7 +490,7 @@ const FIELDS: Record<string, FieldInfo> = {
     help: 'e_cm: light the surface gives off by itself, added whatever the lights do.', call: materialfv('GL_EMISSION', 'emission'),
   },
   'objects.*.material.shininess': {
-    gl: 'GL_SHININESS', label: 'shininess', slider: { min: 0, max: 128, step: 1 },
+    gl: 'GL_SHININESS', label: 'shininess', slider: formatSlider('Material', 'shininess', 1),
     help: 'The exponent s of (n · h)^s: higher is a smaller, sharper highlight.',
     call: (s, at) => `glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, ${cFloat(object(s, at).material.shininess)});`,
   },
@@ -447,7 +503,7 @@ const FIELDS: Record<string, FieldInfo> = {
   'objects.*.material.back.specular': { gl: 'GL_SPECULAR', label: 'back specular', range: RGBA_RANGE, slider: COLOR_CHANNEL, help: 'GL_BACK\'s specular.', call: backfv('GL_SPECULAR', 'specular') },
   'objects.*.material.back.emission': { gl: 'GL_EMISSION', label: 'back emission', range: RGBA_RANGE, slider: COLOR_CHANNEL, help: 'GL_BACK\'s emission.', call: backfv('GL_EMISSION', 'emission') },
   'objects.*.material.back.shininess': {
-    gl: 'GL_SHININESS', label: 'back shininess', slider: { min: 0, max: 128, step: 1 }, help: 'GL_BACK\'s shininess.',
+    gl: 'GL_SHININESS', label: 'back shininess', slider: formatSlider('MaterialBack', 'shininess', 1), help: 'GL_BACK\'s shininess.',
     call: (s, at) => { const v = object(s, at).material.back?.shininess ?? null;
       return v === null ? '/* GL_BACK keeps the GL_FRONT_AND_BACK GL_SHININESS */' : `glMaterialf(GL_BACK, GL_SHININESS, ${cFloat(v)});`; },
   },

@@ -5,6 +5,7 @@
  */
 import { fillModel, type FilledScene } from '../../scene';
 import { glCode, h } from '../dom';
+import { formatValues } from '../fields';
 import { selectControl, textControl } from '../controls/choice';
 import { rgbaControl } from '../controls/color';
 import { pointable, type Form } from '../controls/form';
@@ -14,7 +15,7 @@ const XYZ = ['x', 'y', 'z'] as const;
 
 export function cameraPanel(form: Form, scene: FilledScene): HTMLElement {
   const editor = form.editor;
-  const projection = selectControl(form, ['camera', 'projection'], ['perspective', 'ortho'], {
+  const projection = selectControl(form, ['camera', 'projection'], formatValues(scene, ['camera', 'projection']), {
     onPick: (picked) => {
       const now = editor.scene().camera;
       const keep = { eye: now.eye, center: now.center, up: now.up, projection: picked };

@@ -7,7 +7,7 @@ import { MAX_LIGHTS } from '../../gl/constants';
 import { defaultLight, type FilledLight, type FilledScene, type Vec3 } from '../../scene';
 import { inverseOrIdentity, lightFrameMatrix, transformDirection, transformPoint, viewMatrix } from '../../transforms';
 import { button, glCode, h, idOf } from '../dom';
-import { FRAMES } from '../fields';
+import { formatValues, NO_CONE } from '../fields';
 import { lightName } from '../gl-call';
 import { boolControl, radioControl, selectControl } from '../controls/choice';
 import { rgbaControl, swatch } from '../controls/color';
@@ -17,15 +17,15 @@ import { transformEditor } from './transform';
 
 export type LightKind = 'point' | 'directional' | 'spot';
 const KIND_LABELS: Record<LightKind, { name: string; sets: string }> = {
-  point: { name: 'Point', sets: 'w = 1, GL_SPOT_CUTOFF 180' },
+  point: { name: 'Point', sets: `w = 1, GL_SPOT_CUTOFF ${NO_CONE}` },
   directional: { name: 'Directional', sets: 'w = 0' },
-  spot: { name: 'Spot', sets: 'w = 1, GL_SPOT_CUTOFF < 180' },
+  spot: { name: 'Spot', sets: `w = 1, GL_SPOT_CUTOFF < ${NO_CONE}` },
 };
 
 /** What kind of light `light` is: w = 0 is directional, whatever its cutoff; else a cutoff below 180 is a spot. */
 export function lightKind(light: FilledLight): LightKind {
   if (light.position[3] === 0) return 'directional';
-  return light.spot_cutoff === 180 ? 'point' : 'spot';
+  return light.spot_cutoff === NO_CONE ? 'point' : 'spot';
 }
 
 const round4 = (x: number): number => Math.round(x * 1e4) / 1e4 || 0;
@@ -38,9 +38,9 @@ const round4 = (x: number): number => Math.round(x * 1e4) / 1e4 || 0;
  */
 export function withKind(light: FilledLight, kind: LightKind, scene: FilledScene): FilledLight {
   const [x, y, z, w] = light.position;
-  if (kind === 'directional') return { ...light, position: [x, y, z, 0], spot_cutoff: 180 };
+  if (kind === 'directional') return { ...light, position: [x, y, z, 0], spot_cutoff: NO_CONE };
   const position: FilledLight['position'] = [x, y, z, w === 0 ? 1 : w];
-  if (kind === 'point') return { ...light, position, spot_cutoff: 180 };
+  if (kind === 'point') return { ...light, position, spot_cutoff: NO_CONE };
   if (lightKind(light) === 'spot') return { ...light, position };
   const view = viewMatrix(scene);
   const M = lightFrameMatrix(light, view);
@@ -86,7 +86,7 @@ function kindSwitch(form: Form, i: number): HTMLElement {
 /** The frame menu of a card: moving a light out of the model frame drops its transform. */
 function frameMenu(form: Form, i: number): HTMLElement {
   const editor = form.editor;
-  return selectControl(form, ['lights', i, 'frame'], Object.keys(FRAMES), {
+  return selectControl(form, ['lights', i, 'frame'], formatValues(editor.scene(), ['lights', i, 'frame']), {
     onPick: (picked) => {
       const light = editor.scene().lights[i];
       if (light === undefined) return;
@@ -120,7 +120,7 @@ function lightBody(form: Form, scene: FilledScene, i: number): HTMLElement {
   const note = (when: (light: FilledLight) => boolean, text: string): HTMLElement =>
     onlyFor(form, i, when, h('p', { class: 'hint' }, text));
   const directional = (l: FilledLight): boolean => l.position[3] === 0;
-  const cone = (l: FilledLight): boolean => l.spot_cutoff !== 180;
+  const cone = (l: FilledLight): boolean => l.spot_cutoff !== NO_CONE;
   return h('div', { class: 'card-body', id: idOf(['lights', i], 'body') },
     rgbaControl(form, p('ambient')),
     rgbaControl(form, p('diffuse')),
@@ -133,7 +133,7 @@ function lightBody(form: Form, scene: FilledScene, i: number): HTMLElement {
       vectorControl(form, p('spot_direction'), ['x', 'y', 'z']),
       numberControl(form, p('spot_cutoff')),
       numberControl(form, p('spot_exponent')))),
-    note((l) => !cone(l), 'No cone: GL_SPOT_CUTOFF is 180. Switch to Spot to give it one.'),
+    note((l) => !cone(l), `No cone: GL_SPOT_CUTOFF is ${NO_CONE}. Switch to Spot to give it one.`),
     onlyFor(form, i, (l) => !directional(l), h('fieldset', { class: 'group attenuation' },
       h('legend', {}, 'Attenuation: 1 / (kc + kl·d + kq·d²)'),
       numberControl(form, p('constant_attenuation')),
@@ -202,7 +202,7 @@ function newLight(n: number): FilledLight {
 export function lightsPanel(form: Form, scene: FilledScene): HTMLElement {
   const editor = form.editor;
   const n = scene.lights.length;
-  const add = button(n < MAX_LIGHTS ? `+ Add ${lightName(n)}` : 'All 8 lights are in use', () => {
+  const add = button(n < MAX_LIGHTS ? `+ Add ${lightName(n)}` : `All ${MAX_LIGHTS} lights are in use`, () => {
     editor.set(['lights'], [...editor.scene().lights, newLight(n)], null, { light: n });
   }, { disabled: n >= MAX_LIGHTS, 'data-role': 'add-light', 'data-key': 'add-light' });
   return h('section', { class: 'section lights', 'aria-labelledby': 'h-lights', 'data-section': 'lights' },

@@ -3,7 +3,7 @@
  * `GET /api/meshes/{name}` -> {"id", "vertex_count", "triangle_count", "positions": [[x,y,z]...],
  * "normals": [...], "indices": [[i,j,k]...], "colors": [[r,g,b,a]...] | null}.
  */
-import { request, ServiceError } from '../app/service';
+import { request, ServiceError } from '../net/http';
 import { meshFromArrays, type Mesh } from './mesh';
 
 export interface MeshResponse {

@@ -8,6 +8,7 @@
  * lab's subset of C; what the reader cannot take is named by its line.
  */
 import { SceneError, type FilledScene } from '../scene';
+import { CONE_MAX, NO_CONE } from '../scene/schema';
 import type { Editor } from './controls/form';
 import { button, getAt, h, type Path } from './dom';
 import { glName, sliderOf } from './fields';
@@ -61,10 +62,10 @@ export function pathOf(dotted: string): Path {
  */
 export function stepped(path: Path, value: number, delta: number, step: number): number {
   if (path[path.length - 1] !== 'spot_cutoff') return value + delta;
-  if (value === 180) return delta < 0 ? 90 + delta + step : 180;
+  if (value === NO_CONE) return delta < 0 ? CONE_MAX + delta + step : NO_CONE;
   const next = value + delta;
-  if (next <= 90) return next;
-  return value === 90 ? 180 : 90;
+  if (next <= CONE_MAX) return next;
+  return value === CONE_MAX ? NO_CONE : CONE_MAX;
 }
 
 export async function fetchProgram(scene: FilledScene, base = 'api/'): Promise<Program> {

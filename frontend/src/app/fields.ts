@@ -10,7 +10,7 @@
  */
 import { fieldAt, type FilledColorMaterial, type FilledLight, type FilledObject, type FilledScene, type SchemaNode,
   type TransformOp } from '../scene';
-import { modelSchema, propertyOf, refName } from '../scene/schema';
+import { modelSchema, NO_CONE, propertyOf, refName } from '../scene/schema';
 import type { Path } from './dom';
 import { cBool, cFloat, cVector, enableCall, lightName } from './gl-call';
 
@@ -177,11 +177,7 @@ function formatSlider(model: string, field: string, step: number,
 
 /** GL_SPOT_CUTOFF's cone, in degrees (0 to 90), and the one value outside it: no cone (180). */
 export const CONE = formatSlider('Light', 'spot_cutoff', 0.5);
-export const NO_CONE = ((): number => {
-  const value = propertyOf('Light', 'spot_cutoff').anyOf?.find((member) => member.const !== undefined)?.const;
-  if (typeof value !== 'number') throw new Error('fields: the schema gives Light.spot_cutoff no value for "no cone"');
-  return value;
-})();
+export { NO_CONE };
 
 /** A tessellation slider's far end: fine enough for smooth Gouraud shading, well inside the format's bound. */
 const DIVISIONS_MAX = 128;

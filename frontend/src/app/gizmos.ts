@@ -13,6 +13,7 @@
 import { placeLight } from '../lighting';
 import type { Mesh } from '../meshes/build';
 import type { FilledObject, FilledScene, Vec3 } from '../scene';
+import { NO_CONE } from '../scene/schema';
 import { add, cross, length, scale, sub, unit } from '../vectors';
 import { compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, transformPoint, viewMatrix, type Mat4 } from '../transforms';
 
@@ -201,7 +202,7 @@ export function lightGizmos(scene: FilledScene): LightGizmo[] {
     }
     const p: Vec3 = [x / w, y / w, z / w];
     const anchor = p[2] <= pr.nearZ ? pr.project(p) : null;
-    if (light.spot_cutoff === 180) {
+    if (light.spot_cutoff === NO_CONE) {
       out.push({ light: i, kind: 'point', color, anchor, lines: [], head: null, edge: edgeOf(p, anchor, scene) });
       return;
     }

@@ -5,6 +5,7 @@
  * light's L and h, a spot's direction) for the overlay to draw.
  */
 import type { FilledScene, Vec3 } from '../scene';
+import { NO_CONE } from '../scene/schema';
 import { h } from './dom';
 import { eyeProjector, type Point2 } from './gizmos';
 import { lightName } from './gl-call';
@@ -30,7 +31,7 @@ function row(term: string, formula: string | Node, value: readonly number[] | nu
 }
 
 function spotText(s: LightShare): string {
-  if (!s.spot.on) return 'GL_SPOT_CUTOFF 180: no cone, spot = 1';
+  if (!s.spot.on) return `GL_SPOT_CUTOFF ${NO_CONE}: no cone, spot = 1`;
   const t = s.spot.t ?? 0;
   return s.spot.inside
     ? `t = −L · direction = ${f(t)} > cos(cutoff) = ${f(s.spot.cosCutoff)}: inside; spot = t^${s.eye.spot_exponent} = ${f(s.spot.factor)}`

@@ -13,6 +13,7 @@ import {
   materialTerms, placeLight, specularTerm, spotEffect, unit, vertexToLight, type EyeLight, type MaterialTerms, type Side,
 } from '../lighting';
 import type { FilledScene, RGBA, Vec3 } from '../scene';
+import { NO_CONE } from '../scene/schema';
 import {
   compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, transformPoint, viewMatrix, type Mat4,
 } from '../transforms';
@@ -246,7 +247,7 @@ export function explain(scene: FilledScene, o: OverlayObject, picked: Picked): E
   const shares: LightShare[] = lights.map(({ i, eye }) => {
     const { L, d } = vertexToLight(eye, P);
     const att = attenuation(eye, d);
-    const spotOn = eye.spot_cutoff !== 180;
+    const spotOn = eye.spot_cutoff !== NO_CONE;
     const t = spotOn ? dot([-L[0], -L[1], -L[2]], eye.spot_direction) : null;
     const factor = spotEffect(eye, L);
     const h = halfVector(L, P, lm.local_viewer);

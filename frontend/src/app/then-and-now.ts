@@ -11,6 +11,7 @@
  * `done`, `stale` or `error`.
  */
 import type { FilledLight, FilledObject, FilledScene, RGBA, Vec3 } from '../scene';
+import { NO_CONE } from '../scene/schema';
 import { colorMaterialMode, materialOfSide, placeLights, spotEffect, unit, type EyeLight } from '../lighting';
 import { transformPoint, viewMatrix } from '../transforms';
 import { fitZoom, formatZoom } from './comparison';
@@ -119,7 +120,7 @@ export function lightMappings(scene: FilledScene): LightMapping[] {
     const dRef = Math.hypot(x / w - center[0], y / w - center[1], z / w - center[2]);
     const intensity = pointIntensity(strength, light.constant_attenuation, light.linear_attenuation,
       light.quadratic_attenuation, dRef);
-    if (light.spot_cutoff === 180) return { index, kind: 'point', color, intensity, dRef, cones: null };
+    if (light.spot_cutoff === NO_CONE) return { index, kind: 'point', color, intensity, dRef, cones: null };
     return { index, kind: 'spot', color, intensity, dRef, cones: spotCones(light.spot_cutoff, light.spot_exponent) };
   });
 }
@@ -184,7 +185,7 @@ export function materialRows(scene: FilledScene, obj: FilledObject): Row[] {
 
 function lightLabel(light: FilledLight): string {
   if (light.position[3] === 0) return 'w = 0';
-  return light.spot_cutoff === 180 ? 'w ≠ 0' : `w ≠ 0, cutoff ${fmt(light.spot_cutoff)}°, exponent ${fmt(light.spot_exponent)}`;
+  return light.spot_cutoff === NO_CONE ? 'w ≠ 0' : `w ≠ 0, cutoff ${fmt(light.spot_cutoff)}°, exponent ${fmt(light.spot_exponent)}`;
 }
 
 /** The lights' rows and the ambient light's. */

@@ -12,6 +12,7 @@
 import type {
   FilledColorMaterial, FilledLight, FilledLightModel, FilledMaterial, FilledScene, RGBA, Vec3,
 } from '../scene';
+import { NO_CONE } from '../scene/schema';
 import { lightFrameMatrix, transformDirection, transformPoint, type Mat4 } from '../transforms';
 
 /**
@@ -160,7 +161,7 @@ export function attenuation(light: EyeLight, d: number | null): number {
  * against cos(cutoff) rounded to float32, as Mesa), else t^exponent. Directional lights too.
  */
 export function spotEffect(light: EyeLight, L: Vec3): number {
-  if (light.spot_cutoff === 180) return 1;
+  if (light.spot_cutoff === NO_CONE) return 1;
   const t = dot(scale3(-1, L), light.spot_direction);
   if (!(t > light.spot_cos_cutoff)) return 0;
   return light.spot_exponent === 0 ? 1 : Math.pow(Math.max(t, 0), light.spot_exponent);

@@ -72,6 +72,21 @@ export function propertyOf(name: string, field: string): SchemaNode {
   return node;
 }
 
+/**
+ * GL_SPOT_CUTOFF's one value outside the cone (180: no spot cone), and the cone's widest (90), from the
+ * schema's two members of Light.spot_cutoff; every module that treats "no cone" specially reads them.
+ */
+export const NO_CONE = ((): number => {
+  const value = propertyOf('Light', 'spot_cutoff').anyOf?.find((member) => member.const !== undefined)?.const;
+  if (typeof value !== 'number') throw new Error('scene schema: Light.spot_cutoff has no value for "no cone"');
+  return value;
+})();
+export const CONE_MAX = ((): number => {
+  const value = propertyOf('Light', 'spot_cutoff').anyOf?.find((member) => member.type === 'number')?.maximum;
+  if (value === undefined) throw new Error('scene schema: Light.spot_cutoff has no widest cone');
+  return value;
+})();
+
 /** Every model the field-order table names, for the test that it matches the schema. */
 export function modelNames(): string[] {
   return Object.keys(FIELD_ORDER);

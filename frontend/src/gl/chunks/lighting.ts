@@ -4,6 +4,8 @@
  * the Python reference).
  */
 
+import { NO_CONE } from '../../scene/schema';
+
 export const vertexToLight = /* glsl */ `
 // L, the unit vector from the point to the light, and the distance d (directional: L along xyz).
 vec3 vertexToLight(Light light, vec3 P, out float d, out bool directional) {
@@ -32,7 +34,7 @@ export const spotEffect = /* glsl */ `
 // spot = 1 for cutoff 180; else 0 unless t = dot(-L, spot_direction) > cos(cutoff) (strict, against
 // the float32 cosine, as Mesa), else t^exponent. Directional lights too.
 float spotEffect(Light light, vec3 L) {
-  if (light.spot_cutoff == 180.0) return 1.0;
+  if (light.spot_cutoff == ${NO_CONE.toFixed(1)}) return 1.0;
   float t = dot(-L, light.spot_direction);
   if (!(t > light.spot_cos_cutoff)) return 0.0;
   return light.spot_exponent == 0.0 ? 1.0 : pow(max(t, 0.0), light.spot_exponent);

@@ -239,7 +239,7 @@ def test_create_errors(db_client: TestClient) -> None:
             unlocked=["lights.0.diffuse", "lights.1.diffuse"])
     refused(422, "unlocked[0]", "it has ambient, diffuse, specular, emission, shininess, back",
             unlocked=["objects.0.material.shine"])
-    refused(422, "unlocked", "is given twice", unlocked=["camera", "camera"])
+    refused(422, "unlocked", "path 'camera' is listed twice (item 1)", unlocked=["camera", "camera"])
     refused(422, "unlocked", unlocked=[])
     refused(422, "unlocked[0]", unlocked=["Lights.0"])
     refused(422, "hints.camera", "is a hint for a locked path", hints={"camera": "orbit"})

@@ -10,9 +10,9 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, WithJsonSchema
+from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
 
-from ..presets.metadata import Author, Description, NoNul, Slug, Tags, Title
+from ..presets.metadata import Author, Description, NoNul, Slug, Tags, Title, listed_once
 
 SCENE_REF = "#/components/schemas/Scene"
 
@@ -275,20 +275,11 @@ class CodeScene(BaseModel):
 # --------------------------------------------------------------------------- exercises
 
 
-def _distinct(paths: list[str]) -> list[str]:
-    seen: set[str] = set()
-    for k, path in enumerate(paths):
-        if path in seen:
-            raise ValueError(f"item {k} ({path!r}) is given twice")
-        seen.add(path)
-    return paths
-
-
 ScenePath = Annotated[str, Field(min_length=1, max_length=200, pattern=r"^[a-z_]+(\.([a-z_]+|0|[1-9][0-9]{0,3}))*$",
                                  description="a dotted scene path as the page names it: `lights.1.diffuse`, "
                                              "`objects.0.material.shininess`, `camera`",
                                  examples=["lights.0.position"])]
-Unlocked = Annotated[list[ScenePath], Field(min_length=1, max_length=64), AfterValidator(_distinct)]
+Unlocked = Annotated[list[ScenePath], Field(min_length=1, max_length=64), listed_once("path")]
 Hint = Annotated[str, Field(min_length=1, max_length=1000), NoNul]
 Hints = Annotated[dict[ScenePath, Hint], Field(max_length=64)]
 

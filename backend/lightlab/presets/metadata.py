@@ -27,13 +27,18 @@ def _no_nul(value: str) -> str:
     return value
 
 
-def _unique(tags: list[str]) -> list[str]:
-    seen: set[str] = set()
-    for i, tag in enumerate(tags):
-        if tag in seen:
-            raise ValueError(f"tag {tag!r} is listed twice (item {i})")
-        seen.add(tag)
-    return tags
+def listed_once(kind: str) -> AfterValidator:
+    """A list's validator: each value at most once, else "<kind> 'x' is listed twice (item i)"."""
+
+    def check(values: list[str]) -> list[str]:
+        seen: set[str] = set()
+        for i, value in enumerate(values):
+            if value in seen:
+                raise ValueError(f"{kind} {value!r} is listed twice (item {i})")
+            seen.add(value)
+        return values
+
+    return AfterValidator(check)
 
 
 NoNul = AfterValidator(_no_nul)
@@ -44,4 +49,4 @@ Title = Annotated[str, Field(min_length=1, max_length=TITLE_MAX), NoNul]
 Description = Annotated[str, Field(max_length=DESCRIPTION_MAX), NoNul]
 Author = Annotated[str, Field(max_length=AUTHOR_MAX), NoNul]
 Tag = Annotated[str, Field(pattern=TAG_PATTERN, min_length=1, max_length=TAG_MAX)]
-Tags = Annotated[list[Tag], Field(max_length=TAGS_MAX), AfterValidator(_unique)]
+Tags = Annotated[list[Tag], Field(max_length=TAGS_MAX), listed_once("tag")]

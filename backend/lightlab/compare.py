@@ -77,7 +77,7 @@ class Comparison:
     matching_fraction_b: float  # pixels of B that match A
     non_matching: int  # pixels that fail to match in either direction
     non_matching_inside: int  # ... of which inside a triangle (must be 0)
-    max_channel_difference: int  # at pixels both images cover (in 1/255 steps)
+    max_channel_difference: int  # at pixels the reference covers (every pixel without ids), in 1/255 steps
     mean_absolute_error: float  # over all pixels and channels (in 1/255 steps)
     psnr: float  # dB; inf for identical images
     differing_pixels: int  # pixels not bit-identical

@@ -32,9 +32,11 @@ HUGE_INT = b'{"format": "lightlab-scene/1", "viewport": {"width": ' + b"7" * 500
 
 
 def slow_scene(pixels: int = 512) -> dict[str, Any]:
-    """A scene the reference renderer takes a while over (about a second or more here)."""
+    """A scene the reference renderer takes a while over: three of the finest spheres, 783,360 triangles
+    (within the default 1,000,000 a scene), about two seconds at 1024x1024 here."""
     return small_scene(viewport={"width": pixels, "height": pixels},
-                       objects=[{"mesh": {"primitive": "sphere", "slices": 512, "stacks": 256}}])
+                       objects=[{"mesh": {"primitive": "sphere", "slices": 512, "stacks": 256},
+                                 "transform": [{"translate": [0.3 * k - 0.3, 0, -k]}]} for k in range(3)])
 
 
 def form(scene: bytes | str, image: bytes = b"") -> dict[str, Any]:

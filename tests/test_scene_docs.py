@@ -7,13 +7,10 @@ error examples stop being what `parse_scene` says.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
-import sys
 import typing
 from pathlib import Path
-from types import ModuleType
 from typing import Annotated, Any, Literal
 
 import annotated_types
@@ -24,22 +21,14 @@ from pydantic.fields import FieldInfo
 from lightlab.scene import SceneError, parse_scene
 from lightlab.scene import model as m
 from lightlab.scene.schema import schema_text
+from support import script
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "scene-format.md"
 COMMITTED_SCHEMA = ROOT / "frontend" / "src" / "scene" / "scene.schema.json"
 
 
-def _gen_scene_docs() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("gen_scene_docs", ROOT / "scripts" / "gen_scene_docs.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("gen_scene_docs", module)
-    spec.loader.exec_module(module)
-    return module
-
-
-gen = _gen_scene_docs()
+gen = script("gen_scene_docs")
 
 
 def _doc() -> str:

@@ -5,21 +5,16 @@ comparison's rule must be carried to the browser."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 from types import ModuleType
+
+from support import script
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _gen_vectors() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("gen_vectors", ROOT / "scripts" / "gen_vectors.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("gen_vectors", module)
-    spec.loader.exec_module(module)
-    return module
+    return script("gen_vectors")
 
 
 def test_vector_files_are_fresh() -> None:

@@ -2,6 +2,7 @@
 
     .venv/bin/python scripts/bench_webgl.py [--triangles 16000 100000] [--frames 30] [--size 512]
     .venv/bin/python scripts/bench_webgl.py --gpu      # Chromium's own GPU choice instead of SwiftShader
+    .venv/bin/python scripts/bench_webgl.py --build before=/tmp/dist-old --build after=frontend/dist
 
 Serves the built app (`npm run build`) with the service on a free loopback port, opens it in
 Debian's Chromium (SwiftShader pinned, as in tests/browser, unless --gpu), and for a lit sphere of
@@ -10,6 +11,10 @@ drawn back to back, each waited for with a one-pixel `readPixels`, warm (the pro
 the mesh uploaded before timing). "drag" changes the first light's diffuse color before every frame,
 as a slider does; its shader compiles and buffer uploads must be 0. Results go to stdout as a
 Markdown table for BENCHMARKS.md ("Browser").
+
+With --build NAME=DIR (repeated) several builds of the app are timed in the same browser, each in
+its own page and served from its own port, interleaved case by case (a build's frames never all run
+while the machine is busier), so that a change can be measured against the build before it.
 """
 
 from __future__ import annotations
@@ -62,46 +67,66 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--frames", type=int, default=30)
     parser.add_argument("--size", type=int, default=512, help="viewport width and height")
     parser.add_argument("--gpu", action="store_true", help="let Chromium pick its GPU backend (no SwiftShader)")
+    parser.add_argument("--build", action="append", default=[], metavar="NAME=DIR",
+                        help="time the app built in DIR (repeatable; default: frontend/dist)")
     args = parser.parse_args(argv)
-    if not (DIST / "index.html").is_file():
-        print("bench_webgl: build the frontend first: npm run build", file=sys.stderr)
-        return 1
+    builds: list[tuple[str, Path]] = []
+    for item in args.build or [f"ours={DIST}"]:
+        name, sep, folder = item.partition("=")
+        if not sep or not name or not folder:
+            print(f"bench_webgl: --build {item!r}: expected NAME=DIR, e.g. before=/tmp/dist", file=sys.stderr)
+            return 2
+        builds.append((name, Path(folder)))
+    for name, folder in builds:
+        if not (folder / "index.html").is_file():
+            print(f"bench_webgl: build {name}: no index.html in {folder}; build the frontend first: npm run build",
+                  file=sys.stderr)
+            return 1
     from playwright.sync_api import sync_playwright
 
-    url, server = serve()
+    servers = [(name, *serve(folder)) for name, folder in builds]
     chromium_args = HEADLESS_ARGS + ([] if args.gpu else SWIFTSHADER_ARGS)
     version = subprocess.run(["/usr/bin/chromium", "--version"], capture_output=True, text=True).stdout.strip()
     rows = []
     with sync_playwright() as p, tempfile.TemporaryDirectory(prefix="lightlab-bench-profile-") as profile:
         context = p.chromium.launch_persistent_context(profile, executable_path="/usr/bin/chromium", headless=True,
                                                        args=chromium_args, device_scale_factor=1)
-        page = context.pages[0]
-        page.goto(url + "/")
-        page.evaluate("() => window.lightlab.ready")
-        renderer = page.evaluate("""() => { const gl = document.getElementById('gl-canvas').getContext('webgl2');
+        pages = []
+        for k, (name, url, _) in enumerate(servers):
+            page = context.pages[0] if k == 0 else context.new_page()
+            page.goto(url + "/")
+            page.evaluate("() => window.lightlab.ready")
+            pages.append((name, page))
+        renderer = pages[0][1].evaluate("""() => { const gl = document.getElementById('gl-canvas').getContext('webgl2');
             const info = gl.getExtension('WEBGL_debug_renderer_info');
             return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER); }""")
         for triangles in args.triangles:
             for per_fragment in (False, True):
                 scene = sphere_scene_json(triangles, args.size, per_fragment)
-                page.evaluate("async (s) => { await window.lightlab.loadScene(s); }", scene)
-                page.evaluate("() => window.lightlab.benchmark({frames: 2})")  # warm-up
-                for vary in (False, True):
-                    r = page.evaluate("(o) => window.lightlab.benchmark(o)", {"frames": args.frames, "vary": vary})
-                    rows.append({"lighting": "per fragment" if per_fragment else "per vertex",
-                                 "mode": "drag" if vary else "static", **r})
+                for name, page in pages:
+                    page.bring_to_front()
+                    page.evaluate("async (s) => { await window.lightlab.loadScene(s); }", scene)
+                    page.evaluate("() => window.lightlab.benchmark({frames: 2})")  # warm-up
+                    for vary in (False, True):
+                        r = page.evaluate("(o) => window.lightlab.benchmark(o)", {"frames": args.frames, "vary": vary})
+                        rows.append({"build": name, "lighting": "per fragment" if per_fragment else "per vertex",
+                                     "mode": "drag" if vary else "static", **r})
         context.close()
-    server.should_exit = True
+    for _, _, server in servers:
+        server.should_exit = True
 
     print(f"WebGL2, {args.size}x{args.size}, 3 lights, {args.frames} frames each, warm; {version}; "
           f"renderer: {renderer}; {platform.machine()}, {platform.system()}")
     print()
-    print("| triangles | lighting | frames | median ms | p95 ms | min ms | fps (median) | compiles | uploads |")
-    print("|---:|---|---|---:|---:|---:|---:|---:|---:|")
+    several = len(servers) > 1
+    print(("| build " if several else "") + "| triangles | lighting | frames | median ms | p95 ms | min ms "
+          "| fps (median) | compiles | uploads |")
+    print(("|---" if several else "") + "|---:|---|---|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         fps = 1000 / r["medianMs"] if r["medianMs"] > 0 else math.inf
-        print(f"| {r['triangles']:,} | {r['lighting']} | {r['mode']} | {r['medianMs']:.1f} | {r['p95Ms']:.1f} | "
-              f"{r['minMs']:.1f} | {fps:.1f} | {r['shaderCompiles']} | {r['bufferUploads']} |")
+        print((f"| {r['build']} " if several else "") + f"| {r['triangles']:,} | {r['lighting']} | {r['mode']} | "
+              f"{r['medianMs']:.1f} | {r['p95Ms']:.1f} | {r['minMs']:.1f} | {fps:.1f} | {r['shaderCompiles']} | "
+              f"{r['bufferUploads']} |")
     print()
     print(json.dumps(rows))
     return 0

@@ -17,7 +17,7 @@ export const MAX_LIGHTS = ((): number => {
   return n;
 })();
 
-/** Which material property the vertex color replaces (`u_color_material_mode`); -1 for none. */
+/** Which material property the vertex color replaces (a variant's COLOR_MATERIAL_FRONT / _BACK); -1 for none. */
 export const COLOR_MATERIAL = {
   none: -1, emission: 0, ambient: 1, diffuse: 2, specular: 3, ambient_and_diffuse: 4,
 } as const satisfies Record<FilledColorMaterial['mode'] | 'none', number>;

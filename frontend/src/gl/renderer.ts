@@ -1,6 +1,7 @@
 /**
  * The WebGL2 renderer: a scene is data, and drawing it is a function of it. Geometry is uploaded
- * once per distinct mesh and programs are compiled once per variant; drawing a frame sets uniforms
+ * once per distinct mesh and programs are compiled once per variant (gl/shaders.ts: the lights enabled
+ * and the state that shapes the equation) and kept; drawing a frame sets uniforms
  * and issues one draw call per visible object, in array order (painter's order without the depth test).
  *
  * Per frame, on the CPU in float64: the view and projection matrices, each light placed in eye
@@ -9,15 +10,15 @@
  * pipeline: lighting per vertex (or per fragment), clipping against near and far, rasterization,
  * GL_LESS depth test, face culling with glFrontFace.
  */
-import { colorMaterialMode, materialOfSide, placeLight, type MaterialTerms, type Side } from '../lighting';
+import { materialOfSide, placeLight, type EyeLight, type MaterialTerms, type Side } from '../lighting';
 import { AssetLoader, buildMesh, meshKey, type Mesh } from '../meshes/build';
-import type { FilledColorMaterial, FilledScene, MeshSpec } from '../scene';
+import type { FilledScene, MeshSpec } from '../scene';
 import { SceneError } from '../scene';
 import { compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, viewMatrix } from '../transforms';
-import { ALL_LIGHTS, ALL_TERMS, COLOR_MATERIAL, MAX_LIGHTS, NORMALS, OUTPUT } from './constants';
+import { ALL_LIGHTS, ALL_TERMS, MAX_LIGHTS, NORMALS, OUTPUT } from './constants';
 import { ATTRIBUTES, createGeometry, deleteGeometry, type Geometry } from './geometry';
 import { createProgramInfo, setUniforms, type ProgramInfo, type UniformValue } from './program';
-import { shaderSource, VARIANTS, variantFor, type Variant } from './shaders';
+import { shaderSource, shadingFor, variantFor, variantKey, type Variant } from './shaders';
 import { newStats, type RenderStats } from './stats';
 
 
@@ -72,7 +73,8 @@ function keyOf(spec: MeshSpec): string {
 export class Renderer {
   readonly gl: WebGL2RenderingContext;
   readonly stats: RenderStats = newStats();
-  private readonly programs = new Map<Variant, ProgramInfo>();
+  /** by variantKey: each variant is compiled once, the first time a frame needs it */
+  private readonly programs = new Map<string, ProgramInfo>();
   private readonly geometry = new Map<string, Geometry>();
   /** meshes kept whatever the image needs (`keepMeshesOf`) */
   private kept = new Set<string>();
@@ -88,18 +90,31 @@ export class Renderer {
   }
 
   private program(variant: Variant): ProgramInfo {
-    let info = this.programs.get(variant);
+    const key = variantKey(variant);
+    let info = this.programs.get(key);
     if (info === undefined) {
       const { vertex, fragment } = shaderSource(variant);
       info = createProgramInfo(this.gl, vertex, fragment, ATTRIBUTES, this.stats);
-      this.programs.set(variant, info);
+      this.programs.set(key, info);
     }
     return info;
   }
 
-  /** Compile every variant now (so that a later state change never waits for a compile). */
-  warmUp(): void {
-    for (const v of VARIANTS) this.program(v);
+  /**
+   * Compile now the programs `scene` is drawn with: its image's, and its views' per vertex and per
+   * fragment, so that opening a view never waits for a compile (`prepare` compiles the image's
+   * only). Without a scene (before the first) there is nothing to compile yet.
+   */
+  warmUp(scene?: FilledScene): void {
+    if (scene === undefined) return;
+    const placed = placedLights(scene, viewMatrix(scene));
+    for (const lighting of ['scene', 'per-vertex', 'per-fragment'] as const) {
+      this.program(variantFor(scene, placed, this.shading(scene, lighting)));
+    }
+  }
+
+  private shading(scene: FilledScene, lighting: NonNullable<View['lighting']>): ReturnType<typeof shadingFor> {
+    return shadingFor(lighting === 'scene' ? scene : { ...scene, per_fragment_lighting: lighting === 'per-fragment' });
   }
 
   /**
@@ -139,6 +154,8 @@ export class Renderer {
         this.geometry.delete(key);
       }
     }
+    // the image's program, here rather than in the next frame's draw
+    this.program(variantFor(scene, placedLights(scene, viewMatrix(scene)), shadingFor(scene)));
   }
 
   /** Whether `draw(scene)` can run now, without uploading or fetching anything. */
@@ -231,13 +248,12 @@ export class Renderer {
     gl.frontFace(scene.front_face === 'ccw' ? gl.CCW : gl.CW);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
 
-    const lighting = view.lighting ?? 'scene';
-    const info = this.program(variantFor(lighting === 'scene' ? scene
-      : { ...scene, per_fragment_lighting: lighting === 'per-fragment' }));
-    gl.useProgram(info.program);
     const viewMatrixNow = viewMatrix(scene);
+    const placed = placedLights(scene, viewMatrixNow);
+    const info = this.program(variantFor(scene, placed, this.shading(scene, view.lighting ?? 'scene')));
+    gl.useProgram(info.program);
     setUniforms(info, {
-      ...this.sceneUniforms(scene, viewMatrixNow),
+      ...sceneUniforms(scene, placed),
       u_terms: view.terms ?? ALL_TERMS,
       u_light_set: view.lights ?? ALL_LIGHTS,
       u_output: output,
@@ -265,43 +281,6 @@ export class Renderer {
     gl.bindVertexArray(null);
   }
 
-  /** The uniforms that are the same for every object of the frame. */
-  private sceneUniforms(scene: FilledScene, view: Float64Array): Record<string, UniformValue> {
-    const lm = scene.light_model;
-    const u: Record<string, UniformValue> = {
-      u_projection: projectionMatrix(scene),
-      u_viewport: [scene.viewport.width, scene.viewport.height],
-      u_lighting: scene.lighting,
-      u_two_side_lit: lm.two_side && scene.lighting,
-      u_normal_mode: scene.normalize ? NORMALS.normalize : scene.rescale_normal ? NORMALS.rescale : NORMALS.as_they_are,
-      'u_light_model.ambient': lm.ambient,
-      'u_light_model.local_viewer': lm.local_viewer,
-      'u_light_model.two_side': lm.two_side,
-      'u_light_model.separate_specular': lm.color_control === 'separate_specular_color',
-      'u_color_material_mode[0]': cmMode(scene.color_material, 'front'),
-      'u_color_material_mode[1]': cmMode(scene.color_material, 'back'),
-    };
-    for (let i = 0; i < MAX_LIGHTS; i++) {
-      const light = scene.lights[i];
-      const slot = `u_lights[${i}]`;
-      u[`${slot}.enabled`] = light?.enabled ?? false;
-      if (light === undefined || !light.enabled) continue;
-      const placed = placeLight(light, view);
-      u[`${slot}.ambient`] = placed.ambient;
-      u[`${slot}.diffuse`] = placed.diffuse;
-      u[`${slot}.specular`] = placed.specular;
-      u[`${slot}.position`] = placed.position;
-      u[`${slot}.spot_direction`] = placed.spot_direction;
-      u[`${slot}.spot_exponent`] = placed.spot_exponent;
-      u[`${slot}.spot_cutoff`] = placed.spot_cutoff;
-      u[`${slot}.spot_cos_cutoff`] = placed.spot_cos_cutoff;
-      u[`${slot}.constant_attenuation`] = placed.constant_attenuation;
-      u[`${slot}.linear_attenuation`] = placed.linear_attenuation;
-      u[`${slot}.quadratic_attenuation`] = placed.quadratic_attenuation;
-    }
-    return u;
-  }
-
   /** The drawing buffer as a PNG data URL. */
   snapshot(): string {
     return this.canvas.toDataURL('image/png');
@@ -319,9 +298,40 @@ function to8bitLevel(c: number): number {
   return k / 255;
 }
 
-function cmMode(cm: FilledColorMaterial | null, side: Side): number {
-  const mode = colorMaterialMode(cm, side);
-  return COLOR_MATERIAL[mode ?? 'none'];
+/** GL_LIGHTi placed in eye coordinates by `view` where enabled, null where disabled or absent; one per slot. */
+function placedLights(scene: FilledScene, view: Float64Array): (EyeLight | null)[] {
+  return Array.from({ length: MAX_LIGHTS }, (_, i) => {
+    const light = scene.lights[i];
+    return light?.enabled === true ? placeLight(light, view) : null;
+  });
+}
+
+/**
+ * The uniforms that are the same for every object of the frame. A disabled light's slot is left
+ * as it was: no variant that reads it draws this frame.
+ */
+function sceneUniforms(scene: FilledScene, placed: readonly (EyeLight | null)[]): Record<string, UniformValue> {
+  const u: Record<string, UniformValue> = {
+    u_projection: projectionMatrix(scene),
+    u_viewport: [scene.viewport.width, scene.viewport.height],
+    u_normal_mode: scene.normalize ? NORMALS.normalize : scene.rescale_normal ? NORMALS.rescale : NORMALS.as_they_are,
+    'u_light_model.ambient': scene.light_model.ambient,
+  };
+  for (const [i, light] of placed.entries()) {
+    if (light === null) continue;
+    const slot = `u_lights[${i}]`;
+    u[`${slot}.ambient`] = light.ambient;
+    u[`${slot}.diffuse`] = light.diffuse;
+    u[`${slot}.specular`] = light.specular;
+    u[`${slot}.position`] = light.position;
+    u[`${slot}.spot_direction`] = light.spot_direction;
+    u[`${slot}.spot_exponent`] = light.spot_exponent;
+    u[`${slot}.spot_cos_cutoff`] = light.spot_cos_cutoff;
+    u[`${slot}.constant_attenuation`] = light.constant_attenuation;
+    u[`${slot}.linear_attenuation`] = light.linear_attenuation;
+    u[`${slot}.quadratic_attenuation`] = light.quadratic_attenuation;
+  }
+  return u;
 }
 
 function materialUniforms(side: Side, m: MaterialTerms): Record<string, UniformValue> {

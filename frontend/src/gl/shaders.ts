@@ -1,17 +1,52 @@
 /**
  * The shader programs, assembled from named chunks (gl/chunks) as three.js assembles its ShaderChunks.
- * Three variants cover every scene, so toggling state never needs a new shader source beyond them:
- * everything else (lights, materials, light model, normalize mode, lighting on/off, two-side, color
- * material) is a uniform.
+ * A program is compiled for what changes the equation's shape: how it is shaded (per vertex, smooth
+ * or flat, or per fragment), lighting on or off, which lights are enabled and their kinds
+ * (directional or positional, with or without a cone), two-sided lighting, the local viewer,
+ * separate specular color and each side's color material mode. A software GPU such as SwiftShader
+ * runs both arms of a branch, so a light slot tested at run time costs as much as a lit one; here a
+ * program holds the arithmetic of the enabled lights only. Everything a slider moves (colors,
+ * positions, directions, attenuation, cutoffs within the cone, exponents, shininess, transforms) stays
+ * a uniform, as do the lab's views (u_terms, u_light_set, u_output) and the normalize mode.
  */
+import { colorMaterialMode, type EyeLight } from '../lighting';
+import type { FilledColorMaterial, FilledScene } from '../scene';
+import { NO_CONE } from '../scene/schema';
 import { common, version } from './chunks/common';
 import * as eq from './chunks/lighting';
 import { gouraudFragment, gouraudVertex, phongFragment, phongVertex, pixelCenter } from './chunks/main';
 import { lightModelPars, lightsPars, materialPars, outputPars, transformPars, viewPars } from './chunks/pars';
+import { COLOR_MATERIAL, MAX_LIGHTS } from './constants';
 
-export type Variant = 'gouraud-smooth' | 'gouraud-flat' | 'per-fragment';
+export type Shading = 'gouraud-smooth' | 'gouraud-flat' | 'per-fragment';
 
-export const VARIANTS: readonly Variant[] = ['gouraud-smooth', 'gouraud-flat', 'per-fragment'];
+export const SHADINGS: readonly Shading[] = ['gouraud-smooth', 'gouraud-flat', 'per-fragment'];
+
+/** An enabled light as a program sees it: its slot (GL_LIGHTi) and its kind. */
+export interface VariantLight {
+  slot: number;
+  /** position.w == 0 (in eye coordinates, as the GPU reads it) */
+  directional: boolean;
+  /** spot_cutoff is not 180 */
+  cone: boolean;
+}
+
+type ColorMaterialMode = (typeof COLOR_MATERIAL)[FilledColorMaterial['mode'] | 'none'];
+
+/** What one program is compiled for. */
+export interface Variant {
+  shading: Shading;
+  /** GL_LIGHTING; off, the vertex color is drawn as it is (per vertex: per fragment changes nothing) */
+  lighting: boolean;
+  /** the enabled lights, in slot order (the order the equation sums them in) */
+  lights: readonly VariantLight[];
+  /** two_side with lighting on: back faces take the back material and the negated normal */
+  twoSide: boolean;
+  localViewer: boolean;
+  separateSpecular: boolean;
+  /** per side (front, back): which material property the vertex color replaces (COLOR_MATERIAL) */
+  colorMaterial: readonly [ColorMaterialMode, ColorMaterialMode];
+}
 
 export interface ShaderSource {
   vertex: string;
@@ -24,6 +59,40 @@ const EQUATION = [
   eq.vertexToLight, eq.attenuation, eq.spotEffect, eq.halfVector, eq.terms, eq.lightPoint,
 ];
 
+/** The cache key of a variant: equal for two variants exactly when their shaders are the same. */
+export function variantKey(v: Variant): string {
+  const lights = v.lights.map((l) => `${l.slot}${l.directional ? 'd' : 'p'}${l.cone ? 's' : ''}`).join(',');
+  return [v.shading, v.lighting ? 'lit' : 'unlit', lights, v.twoSide ? 'two-side' : 'one-side',
+    v.localViewer ? 'local' : 'infinite', v.separateSpecular ? 'separate' : 'single', v.colorMaterial.join('/')].join(' ');
+}
+
+function flag(b: boolean): string {
+  return b ? '1' : '0';
+}
+
+/** The #defines of a variant's shape, shared by both stages. */
+function variantDefines(v: Variant): Record<string, string> {
+  const lit = v.lighting;
+  const slots = v.lights.map((l) => l.slot);
+  if (new Set(slots).size !== slots.length || slots.some((s, k) => !Number.isInteger(s) || s < 0 || s >= MAX_LIGHTS
+    || (k > 0 && s <= (slots[k - 1] as number)))) {
+    throw new RangeError(`shader variant: light slots ${slots.join(', ')}; they must be distinct, increasing, 0 to ${MAX_LIGHTS - 1}`);
+  }
+  const calls = v.lights.map((l) => `addLight(${l.slot}, u_lights[${l.slot}], ${String(l.directional)}, ${String(l.cone)}, `
+    + 'P, n, mat, primary, secondary);').join(' ');
+  const [front, back] = v.colorMaterial;
+  return {
+    LIGHTING: flag(lit),
+    TWO_SIDE: flag(lit && v.twoSide),
+    LOCAL_VIEWER: String(v.localViewer),
+    SEPARATE_SPECULAR: flag(lit && v.separateSpecular),
+    COLOR_MATERIAL_FRONT: String(front),
+    COLOR_MATERIAL_BACK: String(back),
+    USES_COLOR: flag(front !== COLOR_MATERIAL.none || (v.twoSide && back !== COLOR_MATERIAL.none)),
+    ENABLED_LIGHTS: calls,
+  };
+}
+
 function assemble(defines: Record<string, string>, chunks: readonly string[]): string {
   const lines = Object.entries(defines).map(([k, v]) => `#define ${k} ${v}`);
   return [version, ...lines, common, ...chunks].join('\n');
@@ -31,22 +100,48 @@ function assemble(defines: Record<string, string>, chunks: readonly string[]): s
 
 /** The vertex and fragment shader of a variant. */
 export function shaderSource(variant: Variant): ShaderSource {
-  if (variant === 'per-fragment') {
+  const shape = variantDefines(variant);
+  if (variant.shading === 'per-fragment') {
     return {
-      vertex: assemble({}, [transformPars, phongVertex]),
-      fragment: assemble({}, [...EQUATION, outputPars, pixelCenter, phongFragment]),
+      vertex: assemble(shape, [transformPars, phongVertex]),
+      fragment: assemble(shape, [...EQUATION, outputPars, pixelCenter, phongFragment]),
     };
   }
-  const smooth = variant === 'gouraud-smooth';
-  const shade = { SHADE: smooth ? 'smooth' : 'flat', SMOOTH: smooth ? '1' : '0' };
+  const smooth = variant.shading === 'gouraud-smooth';
+  const defines = { ...shape, SHADE: smooth ? 'smooth' : 'flat', SMOOTH: smooth ? '1' : '0' };
   return {
-    vertex: assemble(shade, [transformPars, ...EQUATION, gouraudVertex]),
-    fragment: assemble(shade, [outputPars, pixelCenter, gouraudFragment]),
+    vertex: assemble(defines, [transformPars, ...EQUATION, gouraudVertex]),
+    fragment: assemble(defines, [outputPars, pixelCenter, gouraudFragment]),
   };
 }
 
-/** Which variant draws `scene`: per-fragment lighting only with lighting on and smooth shading (else it changes nothing). */
-export function variantFor(scene: { per_fragment_lighting: boolean; lighting: boolean; shade_model: string }): Variant {
+/** Which shading draws `scene`: per-fragment lighting only with lighting on and smooth shading (else it changes nothing). */
+export function shadingFor(scene: { per_fragment_lighting: boolean; lighting: boolean; shade_model: string }): Shading {
   if (scene.shade_model === 'flat') return 'gouraud-flat';
   return scene.per_fragment_lighting && scene.lighting ? 'per-fragment' : 'gouraud-smooth';
+}
+
+/**
+ * The variant that draws `scene` with `shading`, its enabled lights placed in eye coordinates
+ * (`placed[i]` for scene.lights[i], null where disabled). What cannot change the pixels is left out
+ * (with lighting off: the lights and the light model; one-sided: the back's color material), so
+ * that such a change compiles nothing.
+ */
+export function variantFor(scene: FilledScene, placed: readonly (EyeLight | null)[], shading: Shading): Variant {
+  const lm = scene.light_model;
+  const mode = (side: 'front' | 'back'): ColorMaterialMode => COLOR_MATERIAL[colorMaterialMode(scene.color_material, side) ?? 'none'];
+  if (!scene.lighting) {
+    return { shading, lighting: false, lights: [], twoSide: false, localViewer: false, separateSpecular: false,
+      colorMaterial: [COLOR_MATERIAL.none, COLOR_MATERIAL.none] };
+  }
+  const lights: VariantLight[] = [];
+  for (const [slot, light] of placed.entries()) {
+    // decided on the float32 values the GPU gets, as the shaders used to decide them at run time
+    if (light !== null) lights.push({ slot, directional: Math.fround(light.position[3]) === 0, cone: Math.fround(light.spot_cutoff) !== NO_CONE });
+  }
+  return {
+    shading, lighting: true, lights, twoSide: lm.two_side, localViewer: lm.local_viewer,
+    separateSpecular: lm.color_control === 'separate_specular_color',
+    colorMaterial: [mode('front'), lm.two_side ? mode('back') : COLOR_MATERIAL.none],
+  };
 }

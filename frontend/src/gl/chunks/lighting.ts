@@ -4,19 +4,16 @@
  * the Python reference).
  */
 
-import { NO_CONE } from '../../scene/schema';
-
 export const vertexToLight = /* glsl */ `
 // L, the unit vector from the point to the light, and the distance d (directional: L along xyz).
-vec3 vertexToLight(Light light, vec3 P, out float d, out bool directional) {
+// directional (position.w == 0) is the variant's constant, so the other case is compiled out.
+vec3 vertexToLight(Light light, bool directional, vec3 P, out float d) {
   vec4 pos = light.position;
-  if (pos.w == 0.0) {
-    directional = true;
+  if (directional) {
     d = 0.0;
     return unit(pos.xyz);
   }
   vec3 toLight = pos.xyz / pos.w - P;
-  directional = false;
   d = length(toLight);
   return unit(toLight);
 }
@@ -32,9 +29,10 @@ float attenuation(Light light, float d, bool directional) {
 
 export const spotEffect = /* glsl */ `
 // spot = 1 for cutoff 180; else 0 unless t = dot(-L, spot_direction) > cos(cutoff) (strict, against
-// the float32 cosine, as Mesa), else t^exponent. Directional lights too.
-float spotEffect(Light light, vec3 L) {
-  if (light.spot_cutoff == ${NO_CONE.toFixed(1)}) return 1.0;
+// the float32 cosine, as Mesa), else t^exponent. Directional lights too. cone (cutoff != 180) is
+// the variant's constant.
+float spotEffect(Light light, bool cone, vec3 L) {
+  if (!cone) return 1.0;
   float t = dot(-L, light.spot_direction);
   if (!(t > light.spot_cos_cutoff)) return 0.0;
   return light.spot_exponent == 0.0 ? 1.0 : pow(max(t, 0.0), light.spot_exponent);
@@ -84,32 +82,38 @@ struct LitColor {
   vec3 secondary;  // the specular sum with separate_specular_color, else 0; clamped
 };
 
+// One light's att * spot * (ambient + diffuse + specular), added to the sums. Called once per enabled
+// light with constants (its slot, whether it is directional, whether it has a cone), so each variant
+// holds only the arithmetic of the lights it has; a view of the lab's may leave terms or lights out.
+void addLight(int i, Light light, bool directional, bool cone, vec3 P, vec3 n, Material mat,
+              inout vec3 primary, inout vec3 secondary) {
+  if (!counted(i)) return;
+  float d;
+  vec3 L = vertexToLight(light, directional, P, d);
+  float attSpot = attenuation(light, d, directional) * spotEffect(light, cone, L);
+  vec3 h = halfVector(L, P, LOCAL_VIEWER);
+  float nDotL = dot(n, L);
+  float nDotH = dot(n, h);
+  vec3 ambientAndDiffuse = vec3(0.0);
+  if (shown(TERM_AMBIENT)) ambientAndDiffuse += ambientTerm(mat, light);
+  if (shown(TERM_DIFFUSE)) ambientAndDiffuse += diffuseTerm(nDotL, mat, light);
+  primary += attSpot * ambientAndDiffuse;
+  if (!shown(TERM_SPECULAR)) return;
+  vec3 specular = specularTerm(nDotL, nDotH, mat, light);
+#if SEPARATE_SPECULAR
+  secondary += attSpot * specular;
+#else
+  primary += attSpot * specular;
+#endif
+}
+
 // The lit color of one point: P its eye position, n its eye normal (as the normalize mode left it).
-// color = e_cm + a_cm * a_cs + sum over lights of att * spot * (ambient + diffuse + specular); a view
-// of the lab's may leave terms or lights out (shown, counted), the image never does.
+// color = e_cm + a_cm * a_cs + the sum over the enabled lights, in index order (ENABLED_LIGHTS: the
+// variant's addLight calls).
 LitColor lightPoint(vec3 P, vec3 n, Material mat) {
-  bool separate = u_light_model.separate_specular;
   vec3 primary = sceneColor(mat, u_light_model);
   vec3 secondary = vec3(0.0);
-  for (int i = 0; i < MAX_LIGHTS; i++) {
-    if (!u_lights[i].enabled || !counted(i)) continue;
-    Light light = u_lights[i];
-    float d;
-    bool directional;
-    vec3 L = vertexToLight(light, P, d, directional);
-    float attSpot = attenuation(light, d, directional) * spotEffect(light, L);
-    vec3 h = halfVector(L, P, u_light_model.local_viewer);
-    float nDotL = dot(n, L);
-    float nDotH = dot(n, h);
-    vec3 ambientAndDiffuse = vec3(0.0);
-    if (shown(TERM_AMBIENT)) ambientAndDiffuse += ambientTerm(mat, light);
-    if (shown(TERM_DIFFUSE)) ambientAndDiffuse += diffuseTerm(nDotL, mat, light);
-    primary += attSpot * ambientAndDiffuse;
-    if (!shown(TERM_SPECULAR)) continue;
-    vec3 specular = specularTerm(nDotL, nDotH, mat, light);
-    if (separate) secondary += attSpot * specular;
-    else primary += attSpot * specular;
-  }
+  ENABLED_LIGHTS
   return LitColor(vec4(clamp(primary, 0.0, 1.0), clamp(mat.diffuse.a, 0.0, 1.0)), clamp(secondary, 0.0, 1.0));
 }
 `;

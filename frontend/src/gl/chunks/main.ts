@@ -1,7 +1,9 @@
 /**
  * The stages' main functions: Gouraud (lighting per vertex, smooth or flat varyings) and the lab's
  * per-fragment extension (eye position and normal interpolated, the same equation per pixel).
- * SHADE is `flat` or `smooth`, defined by the variant.
+ * The variant defines SHADE (flat or smooth), SMOOTH, LIGHTING, TWO_SIDE (two_side with
+ * lighting on), SEPARATE_SPECULAR and COLOR_MATERIAL_FRONT / _BACK (gl/shaders.ts). Each point is lit
+ * once per side it can show: the side's material and normal are chosen before the equation.
  */
 
 export const gouraudVertex = /* glsl */ `
@@ -10,59 +12,82 @@ in vec3 a_normal;
 in vec4 a_color;   // glColor: the mesh's own colors or the object's color
 
 SHADE out vec4 v_front_primary;
+#if SEPARATE_SPECULAR
 SHADE out vec3 v_front_secondary;
+#endif
+#if TWO_SIDE
 SHADE out vec4 v_back_primary;
+#if SEPARATE_SPECULAR
 SHADE out vec3 v_back_secondary;
+#endif
+#endif
 out vec3 v_clip_xyw;  // for atPixelCenter
 
 void main() {
   vec4 eye = u_modelview * vec4(a_position, 1.0);
   gl_Position = u_projection * eye;
   v_clip_xyw = gl_Position.xyw;
-  if (!u_lighting) {
-    // lighting off: the vertex color as it is (clamped)
-    v_front_primary = clamp(a_color, 0.0, 1.0);
-    v_front_secondary = vec3(0.0);
-    v_back_primary = v_front_primary;
-    v_back_secondary = v_front_secondary;
-    return;
-  }
+#if LIGHTING
   vec3 P = eye.xyz / eye.w;
   vec3 N = eyeNormal(a_normal);
-  LitColor front = lightPoint(P, N, materialTerms(u_material[0], u_color_material_mode[0], a_color));
-  LitColor back = front;
-  if (u_light_model.two_side) {
-    // the back side: the back material and the negated normal
-    back = lightPoint(P, -N, materialTerms(u_material[1], u_color_material_mode[1], a_color));
-  }
+  LitColor front = lightPoint(P, N, materialTerms(u_material[0], COLOR_MATERIAL_FRONT, a_color));
   v_front_primary = front.primary;
+#if SEPARATE_SPECULAR
   v_front_secondary = front.secondary;
+#endif
+#if TWO_SIDE
+  // the back side: the back material and the negated normal (which side shows is known per fragment)
+  LitColor back = lightPoint(P, -N, materialTerms(u_material[1], COLOR_MATERIAL_BACK, a_color));
   v_back_primary = back.primary;
+#if SEPARATE_SPECULAR
   v_back_secondary = back.secondary;
+#endif
+#endif
+#else
+  // lighting off: the vertex color as it is (clamped)
+  v_front_primary = clamp(a_color, 0.0, 1.0);
+#endif
 }
 `;
 
 export const gouraudFragment = /* glsl */ `
-uniform bool u_two_side_lit;  // two_side and lighting: back-facing fragments take the back colors
-
 SHADE in vec4 v_front_primary;
+#if SEPARATE_SPECULAR
 SHADE in vec3 v_front_secondary;
+#endif
+#if TWO_SIDE
 SHADE in vec4 v_back_primary;
+#if SEPARATE_SPECULAR
 SHADE in vec3 v_back_secondary;
+#endif
+#endif
 
 out vec4 fragColor;
 
 void main() {
+#if TWO_SIDE
   // gl_FrontFacing honors glFrontFace: the sign of the window-space area and front_face
-  bool useBack = u_two_side_lit && !gl_FrontFacing;
-  vec4 primary = useBack ? v_back_primary : v_front_primary;
-  vec3 secondary = useBack ? v_back_secondary : v_front_secondary;
+  vec4 primary = gl_FrontFacing ? v_front_primary : v_back_primary;
+#else
+  vec4 primary = v_front_primary;
+#endif
 #if SMOOTH
   primary.rgb = atPixelCenter(primary.rgb);
+#endif
+#if SEPARATE_SPECULAR
+#if TWO_SIDE
+  vec3 secondary = gl_FrontFacing ? v_front_secondary : v_back_secondary;
+#else
+  vec3 secondary = v_front_secondary;
+#endif
+#if SMOOTH
   secondary = atPixelCenter(secondary);
 #endif
   // the color sum: the secondary (separate specular) color is added after interpolation
   fragColor = fragmentOutput(clamp(primary.rgb + secondary, 0.0, 1.0));
+#else
+  fragColor = fragmentOutput(clamp(primary.rgb, 0.0, 1.0));
+#endif
 }
 `;
 
@@ -90,7 +115,9 @@ in vec4 a_color;
 
 out vec3 v_eye_position;
 out vec3 v_eye_normal;
+#if USES_COLOR
 out vec4 v_color;
+#endif
 out vec3 v_clip_xyw;  // for atPixelCenter
 
 void main() {
@@ -99,25 +126,39 @@ void main() {
   v_clip_xyw = gl_Position.xyw;
   v_eye_position = eye.xyz / eye.w;
   v_eye_normal = eyeNormal(a_normal);
+#if USES_COLOR
   v_color = a_color;
+#endif
 }
 `;
 
 export const phongFragment = /* glsl */ `
 in vec3 v_eye_position;
 in vec3 v_eye_normal;
+#if USES_COLOR
 in vec4 v_color;
+#endif
 
 out vec4 fragColor;
 
 void main() {
   vec3 P = atPixelCenter(v_eye_position);
   vec3 N = unit(atPixelCenter(v_eye_normal));  // renormalized at each pixel
+#if USES_COLOR
   vec4 color = vec4(atPixelCenter(v_color.rgb), atPixelCenter(vec3(v_color.a)).x);
-  bool useBack = u_light_model.two_side && !gl_FrontFacing;
-  LitColor lit;
-  if (useBack) lit = lightPoint(P, -N, materialTerms(u_material[1], u_color_material_mode[1], color));
-  else lit = lightPoint(P, N, materialTerms(u_material[0], u_color_material_mode[0], color));
+#else
+  vec4 color = vec4(0.0);  // no glColorMaterial: the material keeps its own colors
+#endif
+  // the side this fragment shows, chosen before the equation: the back material and the negated normal
+#if TWO_SIDE
+  bool back = !gl_FrontFacing;
+#else
+  bool back = false;
+#endif
+  Material mat;  // (WebGL refuses ?: on structs)
+  if (back) mat = materialTerms(u_material[1], COLOR_MATERIAL_BACK, color);
+  else mat = materialTerms(u_material[0], COLOR_MATERIAL_FRONT, color);
+  LitColor lit = lightPoint(P, back ? -N : N, mat);
   fragColor = fragmentOutput(clamp(lit.primary.rgb + lit.secondary, 0.0, 1.0));
 }
 `;

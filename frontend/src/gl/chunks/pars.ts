@@ -4,17 +4,15 @@
  */
 import { COLOR_MATERIAL, defines, NORMALS, OUTPUT, TERMS } from '../constants';
 
-/** GL_LIGHT0..7: u_lights[i] is scene.lights[i] (disabled or absent: enabled = false). */
+/** GL_LIGHT0..7: u_lights[i] is scene.lights[i]; only the enabled ones are set, and read (the variant's). */
 export const lightsPars = /* glsl */ `
 struct Light {
-  bool enabled;
   vec4 ambient;                  // a_cl
   vec4 diffuse;                  // d_cl
   vec4 specular;                 // s_cl
   vec4 position;                 // eye coordinates: M x position at glLight time; w = 0: directional
   vec3 spot_direction;           // eye coordinates, unit length
-  float spot_exponent;
-  float spot_cutoff;             // degrees; 180: no spot
+  float spot_exponent;           // (cutoff 180, no cone, is the variant's: no uniform)
   float spot_cos_cutoff;         // cos(spot_cutoff) rounded to float32 on the CPU, as Mesa
   float constant_attenuation;    // kc
   float linear_attenuation;      // kl
@@ -32,12 +30,12 @@ struct Material {
   vec4 specular;   // s_cm
   float shininess; // s
 };
-uniform Material u_material[2];        // [0] front, [1] back
-uniform int u_color_material_mode[2];  // per side: which property the vertex color replaces
+uniform Material u_material[2];  // [0] front, [1] back
+// per side, which property the vertex color replaces is the variant's: COLOR_MATERIAL_FRONT, _BACK
 
 ${defines('COLOR_MATERIAL', COLOR_MATERIAL)}
 
-// e_cm, a_cm, d_cm, s_cm, s of one side; glColorMaterial swaps in the vertex color.
+// e_cm, a_cm, d_cm, s_cm, s of one side; glColorMaterial swaps in the vertex color (mode: a constant).
 Material materialTerms(Material side, int mode, vec4 vertexColor) {
   Material mat = side;
   if (mode == COLOR_MATERIAL_EMISSION) mat.emission = vertexColor;
@@ -48,16 +46,15 @@ Material materialTerms(Material side, int mode, vec4 vertexColor) {
 }
 `;
 
-/** glLightModel, glEnable(GL_LIGHTING). */
+/**
+ * glLightModel: its ambient; local_viewer, two_side and separate_specular_color change the equation's
+ * shape, so they are the variant's (LOCAL_VIEWER, TWO_SIDE, SEPARATE_SPECULAR), not uniforms.
+ */
 export const lightModelPars = /* glsl */ `
 struct LightModel {
-  vec4 ambient;            // a_cs
-  bool local_viewer;
-  bool two_side;
-  bool separate_specular;  // color_control = separate_specular_color
+  vec4 ambient;  // a_cs
 };
 uniform LightModel u_light_model;
-uniform bool u_lighting;
 `;
 
 /** The transforms of one object: modelview, normal matrix and the normalize mode. */

@@ -68,6 +68,7 @@ function evaluations(source: string): number {
 const BASE: Variant = {
   shading: 'per-fragment', lighting: true, lights: [{ slot: 0, directional: false, cone: false }], twoSide: false,
   localViewer: false, separateSpecular: false, colorMaterial: [COLOR_MATERIAL.none, COLOR_MATERIAL.none],
+  view: false,
 };
 
 describe('the shaders', () => {
@@ -158,6 +159,19 @@ describe('the shaders', () => {
     expect(key({ ...unlit, light_model: { ...scene.light_model, two_side: true } })).toBe(key(unlit));
     // one-sided, the back's color material is never read
     expect(key({ ...scene, color_material: { face: 'back', mode: 'diffuse' } })).toBe(base);
+  });
+
+  it('test the views\' terms, lights and output only in the views\' programs', () => {
+    for (const shading of SHADINGS) {
+      const image = shaderSource({ ...BASE, shading });
+      const view = shaderSource({ ...BASE, shading, view: true });
+      expect(active(image.vertex + image.fragment)).not.toMatch(/u_terms|u_light_set|u_output/);
+      for (const name of ['u_terms', 'u_light_set']) expect(active(view.vertex + view.fragment)).toContain(name);
+      expect(active(view.fragment)).toContain('u_output');
+    }
+    const scene = threeLights();
+    expect(variantKey(variantFor(scene, placed(scene), 'per-fragment', true)))
+      .not.toBe(variantKey(variantFor(scene, placed(scene), 'per-fragment')));
   });
 
   it('refuse light slots out of order', () => {

@@ -101,15 +101,16 @@ export class Renderer {
   }
 
   /**
-   * Compile now the programs `scene` is drawn with: its image's, and its views' per vertex and per
-   * fragment, so that opening a view never waits for a compile (`prepare` compiles the image's
+   * Compile now the programs `scene` is drawn with: its image's, and its views' (as the scene says,
+   * per vertex and per fragment), so that opening a view never waits for a compile (`prepare` compiles the image's
    * only). Without a scene (before the first) there is nothing to compile yet.
    */
   warmUp(scene?: FilledScene): void {
     if (scene === undefined) return;
     const placed = placedLights(scene, viewMatrix(scene));
+    this.program(variantFor(scene, placed, this.shading(scene, 'scene')));
     for (const lighting of ['scene', 'per-vertex', 'per-fragment'] as const) {
-      this.program(variantFor(scene, placed, this.shading(scene, lighting)));
+      this.program(variantFor(scene, placed, this.shading(scene, lighting), true));
     }
   }
 
@@ -250,14 +251,13 @@ export class Renderer {
 
     const viewMatrixNow = viewMatrix(scene);
     const placed = placedLights(scene, viewMatrixNow);
-    const info = this.program(variantFor(scene, placed, this.shading(scene, view.lighting ?? 'scene')));
+    const terms = view.terms ?? ALL_TERMS;
+    const lights = view.lights ?? ALL_LIGHTS;
+    // all of the equation in color, as the image: the image's program (it tests none of them)
+    const isView = terms !== ALL_TERMS || lights !== ALL_LIGHTS || output !== OUTPUT.color;
+    const info = this.program(variantFor(scene, placed, this.shading(scene, view.lighting ?? 'scene'), isView));
     gl.useProgram(info.program);
-    setUniforms(info, {
-      ...sceneUniforms(scene, placed),
-      u_terms: view.terms ?? ALL_TERMS,
-      u_light_set: view.lights ?? ALL_LIGHTS,
-      u_output: output,
-    });
+    setUniforms(info, { ...sceneUniforms(scene, placed), u_terms: terms, u_light_set: lights, u_output: output });
 
     for (const [k, obj] of scene.objects.entries()) {
       if (!obj.visible) continue;

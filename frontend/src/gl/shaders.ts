@@ -7,7 +7,9 @@
  * runs both arms of a branch, so a light slot tested at run time costs as much as a lit one; here a
  * program holds the arithmetic of the enabled lights only. Everything a slider moves (colors,
  * positions, directions, attenuation, cutoffs within the cone, exponents, shininess, transforms) stays
- * a uniform, as do the lab's views (u_terms, u_light_set, u_output) and the normalize mode.
+ * a uniform, as does the normalize mode. The image's programs draw every term of every light in
+ * color; the lab's views (a term, some lights, depth, ids) share programs that read those as
+ * uniforms (u_terms, u_light_set, u_output), so choosing a view compiles at most once.
  */
 import { colorMaterialMode, type EyeLight } from '../lighting';
 import type { FilledColorMaterial, FilledScene } from '../scene';
@@ -46,6 +48,8 @@ export interface Variant {
   separateSpecular: boolean;
   /** per side (front, back): which material property the vertex color replaces (COLOR_MATERIAL) */
   colorMaterial: readonly [ColorMaterialMode, ColorMaterialMode];
+  /** a view's program (u_terms, u_light_set, u_output read); false: the image's (all of it, in color) */
+  view: boolean;
 }
 
 export interface ShaderSource {
@@ -63,7 +67,8 @@ const EQUATION = [
 export function variantKey(v: Variant): string {
   const lights = v.lights.map((l) => `${l.slot}${l.directional ? 'd' : 'p'}${l.cone ? 's' : ''}`).join(',');
   return [v.shading, v.lighting ? 'lit' : 'unlit', lights, v.twoSide ? 'two-side' : 'one-side',
-    v.localViewer ? 'local' : 'infinite', v.separateSpecular ? 'separate' : 'single', v.colorMaterial.join('/')].join(' ');
+    v.localViewer ? 'local' : 'infinite', v.separateSpecular ? 'separate' : 'single', v.colorMaterial.join('/'),
+    v.view ? 'view' : 'image'].join(' ');
 }
 
 function flag(b: boolean): string {
@@ -90,6 +95,7 @@ function variantDefines(v: Variant): Record<string, string> {
     COLOR_MATERIAL_BACK: String(back),
     USES_COLOR: flag(front !== COLOR_MATERIAL.none || (v.twoSide && back !== COLOR_MATERIAL.none)),
     ENABLED_LIGHTS: calls,
+    VIEW: flag(v.view),
   };
 }
 
@@ -123,16 +129,17 @@ export function shadingFor(scene: { per_fragment_lighting: boolean; lighting: bo
 
 /**
  * The variant that draws `scene` with `shading`, its enabled lights placed in eye coordinates
- * (`placed[i]` for scene.lights[i], null where disabled). What cannot change the pixels is left out
- * (with lighting off: the lights and the light model; one-sided: the back's color material), so
- * that such a change compiles nothing.
+ * (`placed[i]` for scene.lights[i], null where disabled), for the image or (`view`) for a view of
+ * the lab's. What cannot change the pixels is left out (with lighting off: the lights and the light
+ * model; one-sided: the back's color material), so that such a change compiles nothing.
  */
-export function variantFor(scene: FilledScene, placed: readonly (EyeLight | null)[], shading: Shading): Variant {
+export function variantFor(scene: FilledScene, placed: readonly (EyeLight | null)[], shading: Shading,
+  view = false): Variant {
   const lm = scene.light_model;
   const mode = (side: 'front' | 'back'): ColorMaterialMode => COLOR_MATERIAL[colorMaterialMode(scene.color_material, side) ?? 'none'];
   if (!scene.lighting) {
     return { shading, lighting: false, lights: [], twoSide: false, localViewer: false, separateSpecular: false,
-      colorMaterial: [COLOR_MATERIAL.none, COLOR_MATERIAL.none] };
+      colorMaterial: [COLOR_MATERIAL.none, COLOR_MATERIAL.none], view };
   }
   const lights: VariantLight[] = [];
   for (const [slot, light] of placed.entries()) {
@@ -142,6 +149,6 @@ export function variantFor(scene: FilledScene, placed: readonly (EyeLight | null
   return {
     shading, lighting: true, lights, twoSide: lm.two_side, localViewer: lm.local_viewer,
     separateSpecular: lm.color_control === 'separate_specular_color',
-    colorMaterial: [mode('front'), lm.two_side ? mode('back') : COLOR_MATERIAL.none],
+    colorMaterial: [mode('front'), lm.two_side ? mode('back') : COLOR_MATERIAL.none], view,
   };
 }

@@ -79,13 +79,15 @@ vec3 eyeNormal(vec3 normal) {
 /**
  * What is drawn: the lab's views draw one part of the equation (`u_terms`), some lights
  * (`u_light_set`), or the depth or the object of each fragment (`u_output`); the image itself draws
- * every term of every light, in color.
+ * every term of every light, in color. VIEW (the variant's) is 0 for the image, whose programs test
+ * none of these, and 1 for the views', which read them as uniforms (one program for every view).
  */
 export const viewPars = /* glsl */ `
+${defines('TERM', TERMS)}
+
+#if VIEW
 uniform int u_terms;      // TERM_* bits
 uniform int u_light_set;  // bit i: GL_LIGHTi
-
-${defines('TERM', TERMS)}
 
 bool shown(int term) {
   return (u_terms & term) != 0;
@@ -94,14 +96,24 @@ bool shown(int term) {
 bool counted(int light) {
   return (u_light_set & (1 << light)) != 0;
 }
+#else
+bool shown(int term) {
+  return true;
+}
+
+bool counted(int light) {
+  return true;
+}
+#endif
 `;
 
 /** The fragment's output: its color, or its depth or object for the buffer views. */
 export const outputPars = /* glsl */ `
+${defines('OUTPUT', OUTPUT)}
+
+#if VIEW
 uniform int u_output;    // OUTPUT_*
 uniform float u_object;  // the object's index + 1 (the ids view)
-
-${defines('OUTPUT', OUTPUT)}
 
 // depth: z_w in 24 bits, high byte in red; ids: the object in red
 vec4 fragmentOutput(vec3 color) {
@@ -112,4 +124,9 @@ vec4 fragmentOutput(vec3 color) {
   if (u_output == OUTPUT_IDS) return vec4(u_object / 255.0, 0.0, 0.0, 1.0);
   return vec4(color, 1.0);
 }
+#else
+vec4 fragmentOutput(vec3 color) {
+  return vec4(color, 1.0);
+}
+#endif
 `;

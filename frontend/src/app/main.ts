@@ -73,7 +73,6 @@ const assets = new AssetLoader();
 let renderer: Renderer;
 try {
   renderer = new Renderer(canvas, assets);
-  renderer.warmUp();
 } catch (err) {
   fatal(err instanceof Error ? err.message : String(err));
 }

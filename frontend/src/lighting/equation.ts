@@ -118,7 +118,7 @@ export function materialOfSide(material: FilledMaterial, side: Side): MaterialTe
   };
 }
 
-/** Which material property the vertex color replaces on `side`, or null (GLSL: u_color_material_mode[side]). */
+/** Which material property the vertex color replaces on `side`, or null (GLSL: the variant's COLOR_MATERIAL_FRONT / _BACK). */
 export function colorMaterialMode(cm: FilledColorMaterial | null, side: Side): FilledColorMaterial['mode'] | null {
   return cm !== null && (cm.face === side || cm.face === 'front_and_back') ? cm.mode : null;
 }

@@ -59,8 +59,9 @@ class EyeLight:
     position       : (4,) float64, M @ position at glLight time; w = 0 for a directional light
     spot_direction : (3,) float64, unit(upper 3x3 of M @ spot_direction)
     ambient, diffuse, specular : (4,) float64, a_cl, d_cl, s_cl
-    cone32         : the same light in Mesa's float32, for its spot cone (None: the cone is decided
-                     in float64 against Mesa's float32 cos cutoff)
+    cone32         : the same light in Mesa's float32, for its spot cone; None for a light without one
+                     (cutoff 180), and for one made by hand, whose cone is decided in float64 against
+                     Mesa's float32 cos cutoff
     """
 
     position: F64
@@ -91,8 +92,9 @@ def place_lights(scene: Scene, view: Mat4, lights: Collection[int] | None = None
         m = light_frame_matrix(light, view)
         direction = m[:3, :3] @ np.asarray(light.spot_direction, dtype=np.float64)
         directional = light.position[3] == 0
-        cone32 = SpotCone32(light_direction32(scene, light) if directional else light_position32(scene, light)[:3],
-                            light_spot_direction32(scene, light), cos_cutoff32(light.spot_cutoff))
+        cone32 = None if light.spot_cutoff == 180 else SpotCone32(
+            light_direction32(scene, light) if directional else light_position32(scene, light)[:3],
+            light_spot_direction32(scene, light), cos_cutoff32(light.spot_cutoff))
         placed.append(
             EyeLight(
                 position=m @ np.asarray(light.position, dtype=np.float64),

@@ -184,9 +184,10 @@ def modelview32(scene: Scene, ops: Sequence[object] = ()) -> Mat32:
     return apply_ops32(view32(scene), ops)
 
 
-def mvp32(scene: Scene, ops: Sequence[object] = ()) -> Mat32:
-    """STATE_MVP_MATRIX: projection x modelview, multiplied by Mesa in float."""
-    return matmul32(projection32(scene), modelview32(scene, ops))
+def mvp32(scene: Scene, modelview: Mat32) -> Mat32:
+    """STATE_MVP_MATRIX of an object drawn with `modelview` (`modelview32`): projection x modelview,
+    multiplied by Mesa in float."""
+    return matmul32(projection32(scene), modelview)
 
 
 def transform_points32(m: Mat32, positions: NDArray[np.float64]) -> NDArray[np.float32]:

@@ -141,13 +141,13 @@ def depth_at(planes: DepthPlanes, triangle: NDArray[np.int64], x: NDArray[np.int
     return stored
 
 
-def nearest_depth(planes: DepthPlanes, down: NDArray[np.float32]) -> NDArray[np.int64]:
-    """A stored depth no fragment of each triangle can lie in front of, (t,) int64: its nearest vertex,
+def nearest_depth(planes: DepthPlanes, down: NDArray[np.float32], which: NDArray[np.int64]) -> NDArray[np.int64]:
+    """A stored depth no fragment of each triangle `which` (k,) can lie in front of, (k,) int64: its nearest vertex,
     less a pixel's change of the plane twice over (a covered center lies within 1/256 pixel of the
     unsnapped triangle, and the float32 evaluation errs by far less than a pixel's change), less two
     steps of the buffer for the rounding. A triangle whose plane is not finite gets 0 (never hidden)."""
-    slope = np.abs(planes.dzdx.astype(np.float64)) + np.abs(planes.dzdy)
-    nearest = down[:, :, 2].min(axis=1) - 2.0 * slope - 1e-6
+    slope = np.abs(planes.dzdx[which].astype(np.float64)) + np.abs(planes.dzdy[which])
+    nearest = down[which, :, 2].min(axis=1) - 2.0 * slope - 1e-6
     with np.errstate(invalid="ignore"):
         stored = np.floor(np.clip(nearest, 0.0, 1.0) * DEPTH_MAX) - 2
     bound: NDArray[np.int64] = np.where(np.isfinite(stored), stored, 0).astype(np.int64)

@@ -83,9 +83,10 @@ def vertex_stage(scene: Scene, index: int, mesh: Mesh, view: F64,
     P = mesh.positions @ np.ascontiguousarray(modelview[:3, :3].T) + modelview[:3, 3]
     N = eye_normals(mesh.normals, modelview, scene)
     colors = mesh.colors if mesh.colors is not None else np.tile(np.asarray(obj.color), (mesh.vertex_count, 1))
+    modelview_f32 = modelview32(scene, obj.transform)
     # A vertex inside or outside a spot cone is decided by Mesa's float32 arithmetic (lighting.spot_effect)
-    eye32 = (transform_points32(modelview32(scene, obj.transform), mesh.positions)[:, :3]
-             if any(light.spot_cutoff != 180 for light in lights) else None)
+    eye32 = (transform_points32(modelview_f32, mesh.positions)[:, :3]
+             if any(light.cone32 is not None for light in lights) else None)
     if not scene.lighting:
         unlit = (np.clip(colors, 0.0, 1.0), np.zeros((mesh.vertex_count, 3)))
         front = back = unlit
@@ -96,7 +97,7 @@ def vertex_stage(scene: Scene, index: int, mesh: Mesh, view: F64,
         if scene.light_model.two_side:
             back = light_points(P, -N, material_terms(obj.material, "back", scene.color_material, colors),
                                 lights, scene.light_model, terms, eye32)
-    return LitObject(index, obj, mesh, P, N, transform_points32(mvp32(scene, obj.transform), mesh.positions),
+    return LitObject(index, obj, mesh, P, N, transform_points32(mvp32(scene, modelview_f32), mesh.positions),
                      colors, front, back)
 
 
@@ -151,7 +152,7 @@ def render(scene: Scene, assets: AssetLibrary = DEFAULT_LIBRARY, *, terms: Colle
         draw(skip | ~front_facing)
         later = skip | front_facing
         rest = np.flatnonzero(~later)
-        hidden = buffer.hidden(nearest_depth(z_planes, prims.down)[rest], pixel_box(prims.fixed[rest], width, height))
+        hidden = buffer.hidden(nearest_depth(z_planes, prims.down, rest), pixel_box(prims.fixed[rest], width, height))
         later[rest[hidden]] = True
         draw(later)
     else:

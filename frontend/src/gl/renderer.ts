@@ -12,13 +12,14 @@
  */
 import { materialOfSide, placeLight, type EyeLight, type MaterialTerms, type Side } from '../lighting';
 import { AssetLoader, buildMesh, meshKey, type Mesh } from '../meshes/build';
-import type { FilledScene, MeshSpec } from '../scene';
+import type { FilledLightModel, FilledScene, MeshSpec } from '../scene';
 import { SceneError } from '../scene';
 import { compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, viewMatrix } from '../transforms';
 import { ALL_LIGHTS, ALL_TERMS, MAX_LIGHTS, NORMALS, OUTPUT } from './constants';
 import { ATTRIBUTES, createGeometry, deleteGeometry, type Geometry } from './geometry';
 import { createProgramInfo, setUniforms, type ProgramInfo, type UniformValue } from './program';
 import { shaderSource, shadingFor, variantFor, variantKey, type Variant } from './shaders';
+import { lightPosition, sideState } from './state';
 import { newStats, type RenderStats } from './stats';
 
 
@@ -270,8 +271,8 @@ export class Renderer {
         u_modelview: modelview,
         u_normal_matrix: normalMatrix(modelview),
         u_rescale_factor: rescaleFactor(modelview),
-        ...materialUniforms('front', materialOfSide(obj.material, 'front')),
-        ...materialUniforms('back', materialOfSide(obj.material, 'back')),
+        ...materialUniforms('front', materialOfSide(obj.material, 'front'), placed, scene.light_model),
+        ...materialUniforms('back', materialOfSide(obj.material, 'back'), placed, scene.light_model),
       });
       gl.bindVertexArray(geometry.vao);
       if (!geometry.hasColors) gl.vertexAttrib4f(ATTRIBUTES.a_color, ...obj.color);
@@ -320,10 +321,10 @@ function sceneUniforms(scene: FilledScene, placed: readonly (EyeLight | null)[])
   for (const [i, light] of placed.entries()) {
     if (light === null) continue;
     const slot = `u_lights[${i}]`;
-    u[`${slot}.ambient`] = light.ambient;
-    u[`${slot}.diffuse`] = light.diffuse;
-    u[`${slot}.specular`] = light.specular;
-    u[`${slot}.position`] = light.position;
+    u[`${slot}.ambient`] = light.ambient.slice(0, 3);
+    u[`${slot}.diffuse`] = light.diffuse.slice(0, 3);
+    u[`${slot}.specular`] = light.specular.slice(0, 3);
+    u[`${slot}.position`] = lightPosition(light);
     u[`${slot}.spot_direction`] = light.spot_direction;
     u[`${slot}.spot_exponent`] = light.spot_exponent;
     u[`${slot}.spot_cos_cutoff`] = light.spot_cos_cutoff;
@@ -334,13 +335,23 @@ function sceneUniforms(scene: FilledScene, placed: readonly (EyeLight | null)[])
   return u;
 }
 
-function materialUniforms(side: Side, m: MaterialTerms): Record<string, UniformValue> {
+function materialUniforms(side: Side, m: MaterialTerms, placed: readonly (EyeLight | null)[],
+  lightModel: FilledLightModel): Record<string, UniformValue> {
   const slot = `u_material[${side === 'front' ? 0 : 1}]`;
-  return {
+  const state = sideState(m, placed, lightModel);
+  const u: Record<string, UniformValue> = {
     [`${slot}.emission`]: m.emission,
     [`${slot}.ambient`]: m.ambient,
     [`${slot}.diffuse`]: m.diffuse,
     [`${slot}.specular`]: m.specular,
     [`${slot}.shininess`]: m.shininess,
+    [`${slot}.scene_color`]: state.sceneColor,
   };
+  for (const [i, p] of state.products.entries()) {
+    if (p === null) continue;
+    u[`${slot}.ambient_product[${i}]`] = p.ambient;
+    u[`${slot}.diffuse_product[${i}]`] = p.diffuse;
+    u[`${slot}.specular_product[${i}]`] = p.specular;
+  }
+  return u;
 }

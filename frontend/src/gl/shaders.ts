@@ -16,7 +16,7 @@ import type { FilledColorMaterial, FilledScene } from '../scene';
 import { NO_CONE } from '../scene/schema';
 import { common, version } from './chunks/common';
 import * as eq from './chunks/lighting';
-import { gouraudFragment, gouraudVertex, phongFragment, phongVertex, pixelCenter } from './chunks/main';
+import { gouraudFragment, gouraudVertex, phongFragment, phongVertex, pixelCenter, windowPosition } from './chunks/main';
 import { lightModelPars, lightsPars, materialPars, outputPars, transformPars, viewPars } from './chunks/pars';
 import { COLOR_MATERIAL, MAX_LIGHTS } from './constants';
 
@@ -83,8 +83,8 @@ function variantDefines(v: Variant): Record<string, string> {
     || (k > 0 && s <= (slots[k - 1] as number)))) {
     throw new RangeError(`shader variant: light slots ${slots.join(', ')}; they must be distinct, increasing, 0 to ${MAX_LIGHTS - 1}`);
   }
-  const calls = v.lights.map((l) => `addLight(${l.slot}, u_lights[${l.slot}], ${String(l.directional)}, ${String(l.cone)}, `
-    + 'P, n, mat, primary, secondary);').join(' ');
+  const calls = v.lights.map((l) => `addLight(${l.slot}, ${String(l.directional)}, ${String(l.cone)}, `
+    + 'P, n, back, toEye, shininess, sums);').join(' ');
   const [front, back] = v.colorMaterial;
   return {
     LIGHTING: flag(lit),
@@ -109,16 +109,24 @@ export function shaderSource(variant: Variant): ShaderSource {
   const shape = variantDefines(variant);
   if (variant.shading === 'per-fragment') {
     return {
-      vertex: assemble(shape, [transformPars, phongVertex]),
+      vertex: assemble(shape, [transformPars, windowPosition, phongVertex]),
       fragment: assemble(shape, [...EQUATION, outputPars, pixelCenter, phongFragment]),
     };
   }
   const smooth = variant.shading === 'gouraud-smooth';
   const defines = { ...shape, SHADE: smooth ? 'smooth' : 'flat', SMOOTH: smooth ? '1' : '0' };
   return {
-    vertex: assemble(defines, [transformPars, ...EQUATION, gouraudVertex]),
+    vertex: assemble(defines, [transformPars, windowPosition, ...EQUATION, gouraudVertex]),
     fragment: assemble(defines, [outputPars, pixelCenter, gouraudFragment]),
   };
+}
+
+/**
+ * Whether a placed light is directional as the GPU sees it: w == 0 once rounded to float32 (the
+ * variant's choice and the uniforms the renderer sets up must make the same one).
+ */
+export function isDirectional(light: EyeLight): boolean {
+  return Math.fround(light.position[3]) === 0;
 }
 
 /** Which shading draws `scene`: per-fragment lighting only with lighting on and smooth shading (else it changes nothing). */
@@ -143,8 +151,8 @@ export function variantFor(scene: FilledScene, placed: readonly (EyeLight | null
   }
   const lights: VariantLight[] = [];
   for (const [slot, light] of placed.entries()) {
-    // decided on the float32 values the GPU gets, as the shaders used to decide them at run time
-    if (light !== null) lights.push({ slot, directional: Math.fround(light.position[3]) === 0, cone: Math.fround(light.spot_cutoff) !== NO_CONE });
+    // decided on the float32 values the GPU gets
+    if (light !== null) lights.push({ slot, directional: isDirectional(light), cone: Math.fround(light.spot_cutoff) !== NO_CONE });
   }
   return {
     shading, lighting: true, lights, twoSide: lm.two_side, localViewer: lm.local_viewer,

@@ -1,7 +1,8 @@
 /**
  * The OpenGL 1.x lighting equation (section 2.14, as Mesa implements it) for one point, in float64:
- * the TypeScript mirror of the shader chunks in gl/chunks/lighting.ts, written to correspond to
- * them line by line (same function names, same order of operations), and of backend/lighting.py.
+ * the TypeScript mirror of the shader chunks in gl/chunks/lighting.ts (same function names; the GLSL
+ * reads the light products and scene color gl/state.ts sets up, where this multiplies the material in
+ * per light, as the equation is written), and of backend/lighting.py.
  *
  *     color = e_cm + a_cm * a_cs
  *           + sum over enabled lights of att * spot * (ambient + diffuse + specular)
@@ -178,18 +179,26 @@ export function ambientTerm(mat: MaterialTerms, light: EyeLight): Vec3 {
   return mul3(rgb(mat.ambient), rgb(light.ambient));
 }
 
-/** (n . L)+ * d_cm * d_cl */
-export function diffuseTerm(nDotL: number, mat: MaterialTerms, light: EyeLight): Vec3 {
-  return scale3(Math.max(nDotL, 0), mul3(rgb(mat.diffuse), rgb(light.diffuse)));
+/** (n . L)+, the diffuse term's factor */
+export function diffuseFactor(nDotL: number): number {
+  return Math.max(nDotL, 0);
 }
 
-/** f * (n . h)+^s * s_cm * s_cl with f = (n . L > 0); for s = 0 the factor is f (never pow(0, 0)). */
-export function specularTerm(nDotL: number, nDotH: number, mat: MaterialTerms, light: EyeLight): Vec3 {
+/** f * (n . h)+^s, the specular term's factor, f = (n . L > 0); for s = 0 it is f (never pow(0, 0)). */
+export function specularFactor(nDotL: number, nDotH: number, shininess: number): number {
   const f = nDotL > 0 ? 1 : 0;
-  let factor: number;
-  if (mat.shininess === 0) factor = f;
-  else factor = f > 0 && nDotH > 0 ? Math.pow(nDotH, mat.shininess) : 0;
-  return scale3(factor, mul3(rgb(mat.specular), rgb(light.specular)));
+  if (shininess === 0) return f;
+  return f > 0 && nDotH > 0 ? Math.pow(nDotH, shininess) : 0;
+}
+
+/** (n . L)+ * d_cm * d_cl */
+export function diffuseTerm(nDotL: number, mat: MaterialTerms, light: EyeLight): Vec3 {
+  return scale3(diffuseFactor(nDotL), mul3(rgb(mat.diffuse), rgb(light.diffuse)));
+}
+
+/** f * (n . h)+^s * s_cm * s_cl */
+export function specularTerm(nDotL: number, nDotH: number, mat: MaterialTerms, light: EyeLight): Vec3 {
+  return scale3(specularFactor(nDotL, nDotH, mat.shininess), mul3(rgb(mat.specular), rgb(light.specular)));
 }
 
 /** e_cm + a_cm * a_cs */

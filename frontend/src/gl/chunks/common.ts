@@ -9,9 +9,10 @@ precision highp int;
 
 #define MAX_LIGHTS ${MAX_LIGHTS}
 
-// v scaled to unit length; a zero vector stays zero (normalize(0) would be NaN).
+// v scaled to unit length; a zero vector stays zero (normalize(0) would be NaN). One inverse square
+// root and a multiply, as Mesa's vertex programs normalize (RSQ), not a length and a division.
 vec3 unit(vec3 v) {
-  float len = length(v);
-  return len > 0.0 ? v / len : vec3(0.0);
+  float vv = dot(v, v);
+  return vv > 0.0 ? v * inversesqrt(vv) : vec3(0.0);
 }
 `;

@@ -21,23 +21,23 @@ SHADE out vec4 v_back_primary;
 SHADE out vec3 v_back_secondary;
 #endif
 #endif
-out vec3 v_clip_xyw;  // for atPixelCenter
+out vec3 v_window_w;  // for atPixelCenter
 
 void main() {
   vec4 eye = u_modelview * vec4(a_position, 1.0);
   gl_Position = u_projection * eye;
-  v_clip_xyw = gl_Position.xyw;
+  v_window_w = windowTimesW(gl_Position);
 #if LIGHTING
   vec3 P = eye.xyz / eye.w;
   vec3 N = eyeNormal(a_normal);
-  LitColor front = lightPoint(P, N, materialTerms(u_material[0], COLOR_MATERIAL_FRONT, a_color));
+  LitColor front = lightPoint(P, N, false, a_color);
   v_front_primary = front.primary;
 #if SEPARATE_SPECULAR
   v_front_secondary = front.secondary;
 #endif
 #if TWO_SIDE
   // the back side: the back material and the negated normal (which side shows is known per fragment)
-  LitColor back = lightPoint(P, -N, materialTerms(u_material[1], COLOR_MATERIAL_BACK, a_color));
+  LitColor back = lightPoint(P, -N, true, a_color);
   v_back_primary = back.primary;
 #if SEPARATE_SPECULAR
   v_back_secondary = back.secondary;
@@ -72,7 +72,8 @@ void main() {
   vec4 primary = v_front_primary;
 #endif
 #if SMOOTH
-  primary.rgb = atPixelCenter(primary.rgb);
+  vec2 offset = toPixelCenter();
+  primary.rgb = atPixelCenter(primary.rgb, offset);
 #endif
 #if SEPARATE_SPECULAR
 #if TWO_SIDE
@@ -81,7 +82,7 @@ void main() {
   vec3 secondary = v_front_secondary;
 #endif
 #if SMOOTH
-  secondary = atPixelCenter(secondary);
+  secondary = atPixelCenter(secondary, offset);
 #endif
   // the color sum: the secondary (separate specular) color is added after interpolation
   fragColor = fragmentOutput(clamp(primary.rgb + secondary, 0.0, 1.0));
@@ -93,18 +94,37 @@ void main() {
 
 /**
  * The rasterizer interpolates from vertex positions snapped to its subpixel grid (SwiftShader: 1/16
- * pixel), the reference from the exact ones. The clip position, interpolated like every attribute, says
- * which point q of the exact triangle the interpolated values belong to; one step along the
- * attribute's screen-space gradient carries them from q to the pixel center p.
+ * pixel), the reference from the exact ones. The window position of the exact vertex, interpolated
+ * like every attribute, says which point q of the exact triangle the interpolated values belong to;
+ * one step along the attribute's screen-space gradient carries them from q to the pixel center p.
+ * The vertex passes its window position times its clip w, (x_w w, y_w w, w): a linear function of the
+ * clip position, so that clipping and perspective-correct interpolation carry it exactly, and q is
+ * one division away.
  */
-export const pixelCenter = /* glsl */ `
+export const windowPosition = /* glsl */ `
 uniform vec2 u_viewport;  // width, height
-in vec3 v_clip_xyw;       // the clip position's x, y and w
 
-vec3 atPixelCenter(vec3 a) {
-  vec2 q = (v_clip_xyw.xy / v_clip_xyw.z + 1.0) * 0.5 * u_viewport;
-  vec2 d = gl_FragCoord.xy - q;
-  return a + dFdx(a) * d.x + dFdy(a) * d.y;
+// (x_w * w, y_w * w, w) of a clip position: x_w = (x / w + 1) * width / 2, and y_w alike
+vec3 windowTimesW(vec4 clip) {
+  return vec3((clip.xy + clip.w) * (0.5 * u_viewport), clip.w);
+}
+`;
+
+export const pixelCenter = /* glsl */ `
+in vec3 v_window_w;  // windowTimesW of the exact vertices, interpolated
+
+// From the point q of the exact triangle that this fragment's values belong to, to the pixel center;
+// once per fragment.
+vec2 toPixelCenter() {
+  return gl_FragCoord.xy - v_window_w.xy / v_window_w.z;
+}
+
+vec3 atPixelCenter(vec3 a, vec2 offset) {
+  return a + dFdx(a) * offset.x + dFdy(a) * offset.y;
+}
+
+vec4 atPixelCenter(vec4 a, vec2 offset) {
+  return a + dFdx(a) * offset.x + dFdy(a) * offset.y;
 }
 `;
 
@@ -118,12 +138,12 @@ out vec3 v_eye_normal;
 #if USES_COLOR
 out vec4 v_color;
 #endif
-out vec3 v_clip_xyw;  // for atPixelCenter
+out vec3 v_window_w;  // for atPixelCenter
 
 void main() {
   vec4 eye = u_modelview * vec4(a_position, 1.0);
   gl_Position = u_projection * eye;
-  v_clip_xyw = gl_Position.xyw;
+  v_window_w = windowTimesW(gl_Position);
   v_eye_position = eye.xyz / eye.w;
   v_eye_normal = eyeNormal(a_normal);
 #if USES_COLOR
@@ -142,10 +162,11 @@ in vec4 v_color;
 out vec4 fragColor;
 
 void main() {
-  vec3 P = atPixelCenter(v_eye_position);
-  vec3 N = unit(atPixelCenter(v_eye_normal));  // renormalized at each pixel
+  vec2 offset = toPixelCenter();
+  vec3 P = atPixelCenter(v_eye_position, offset);
+  vec3 N = unit(atPixelCenter(v_eye_normal, offset));  // renormalized at each pixel
 #if USES_COLOR
-  vec4 color = vec4(atPixelCenter(v_color.rgb), atPixelCenter(vec3(v_color.a)).x);
+  vec4 color = atPixelCenter(v_color, offset);
 #else
   vec4 color = vec4(0.0);  // no glColorMaterial: the material keeps its own colors
 #endif
@@ -155,10 +176,7 @@ void main() {
 #else
   bool back = false;
 #endif
-  Material mat;  // (WebGL refuses ?: on structs)
-  if (back) mat = materialTerms(u_material[1], COLOR_MATERIAL_BACK, color);
-  else mat = materialTerms(u_material[0], COLOR_MATERIAL_FRONT, color);
-  LitColor lit = lightPoint(P, back ? -N : N, mat);
+  LitColor lit = lightPoint(P, back ? -N : N, back, color);
   fragColor = fragmentOutput(clamp(lit.primary.rgb + lit.secondary, 0.0, 1.0));
 }
 `;

@@ -4,24 +4,36 @@
  */
 import { COLOR_MATERIAL, defines, NORMALS, OUTPUT, TERMS } from '../constants';
 
-/** GL_LIGHT0..7: u_lights[i] is scene.lights[i]; only the enabled ones are set, and read (the variant's). */
+/**
+ * GL_LIGHT0..7: u_lights[i] is scene.lights[i]; only the enabled ones are set, and read (the variant's).
+ * What the light's placement alone decides is set up on the CPU once per frame (gl/state.ts
+ * `lightState`), as Mesa keeps it in its light state: a positional light's point, a directional
+ * light's unit L.
+ */
 export const lightsPars = /* glsl */ `
 struct Light {
-  vec4 ambient;                  // a_cl
-  vec4 diffuse;                  // d_cl
-  vec4 specular;                 // s_cl
-  vec4 position;                 // eye coordinates: M x position at glLight time; w = 0: directional
+  vec3 position;                 // positional: the point M x position divided by w; directional: L, unit length
   vec3 spot_direction;           // eye coordinates, unit length
   float spot_exponent;           // (cutoff 180, no cone, is the variant's: no uniform)
   float spot_cos_cutoff;         // cos(spot_cutoff) rounded to float32 on the CPU, as Mesa
   float constant_attenuation;    // kc
   float linear_attenuation;      // kl
   float quadratic_attenuation;   // kq
+  vec3 ambient;                  // a_cl, d_cl, s_cl: read only where glColorMaterial puts the vertex
+  vec3 diffuse;                  //   color in place of the material's (else the light products are)
+  vec3 specular;
 };
 uniform Light u_lights[MAX_LIGHTS];
 `;
 
-/** The two sides' materials (back overrides merged in on the CPU) and glColorMaterial. */
+/**
+ * The two sides' materials (back overrides merged in on the CPU) and glColorMaterial. Besides the
+ * material itself each side has what Mesa's fixed-function vertex program reads instead of it, set up
+ * on the CPU per object (gl/state.ts `sideState`): the scene color e_cm + a_cm * a_cs and, for each
+ * light, the light products a_cm * a_cl, d_cm * d_cl, s_cm * s_cl. A software GPU such as SwiftShader
+ * pays for every uniform it reads at every point (each read is bounds-checked), and the products
+ * halve what the equation reads.
+ */
 export const materialPars = /* glsl */ `
 struct Material {
   vec4 emission;   // e_cm
@@ -29,20 +41,61 @@ struct Material {
   vec4 diffuse;    // d_cm (its alpha is the lit alpha)
   vec4 specular;   // s_cm
   float shininess; // s
+  vec3 scene_color;                    // e_cm + a_cm * a_cs
+  vec3 ambient_product[MAX_LIGHTS];    // a_cm * a_cl of each light
+  vec3 diffuse_product[MAX_LIGHTS];    // d_cm * d_cl
+  vec3 specular_product[MAX_LIGHTS];   // s_cm * s_cl
 };
 uniform Material u_material[2];  // [0] front, [1] back
 // per side, which property the vertex color replaces is the variant's: COLOR_MATERIAL_FRONT, _BACK
 
 ${defines('COLOR_MATERIAL', COLOR_MATERIAL)}
 
-// e_cm, a_cm, d_cm, s_cm, s of one side; glColorMaterial swaps in the vertex color (mode: a constant).
-Material materialTerms(Material side, int mode, vec4 vertexColor) {
-  Material mat = side;
-  if (mode == COLOR_MATERIAL_EMISSION) mat.emission = vertexColor;
-  if (mode == COLOR_MATERIAL_AMBIENT || mode == COLOR_MATERIAL_AMBIENT_AND_DIFFUSE) mat.ambient = vertexColor;
-  if (mode == COLOR_MATERIAL_DIFFUSE || mode == COLOR_MATERIAL_AMBIENT_AND_DIFFUSE) mat.diffuse = vertexColor;
-  if (mode == COLOR_MATERIAL_SPECULAR) mat.specular = vertexColor;
-  return mat;
+// Whether glColorMaterial puts the vertex color in place of the material's property (a
+// COLOR_MATERIAL_* of one property) on the back or the front side: the variant's constants.
+bool fromVertexColor(bool back, int property) {
+  int mode = back ? COLOR_MATERIAL_BACK : COLOR_MATERIAL_FRONT;
+  return mode == property || (mode == COLOR_MATERIAL_AMBIENT_AND_DIFFUSE
+    && (property == COLOR_MATERIAL_AMBIENT || property == COLOR_MATERIAL_DIFFUSE));
+}
+
+// e_cm, a_cm, d_cm, s_cm of a side, or the vertex color where glColorMaterial puts it. Each field is
+// read where it is used: a copy of the whole uniform struct would load every field.
+vec4 materialEmission(bool back, vec4 vertexColor) {
+  if (fromVertexColor(back, COLOR_MATERIAL_EMISSION)) return vertexColor;
+  return back ? u_material[1].emission : u_material[0].emission;
+}
+
+vec4 materialAmbient(bool back, vec4 vertexColor) {
+  if (fromVertexColor(back, COLOR_MATERIAL_AMBIENT)) return vertexColor;
+  return back ? u_material[1].ambient : u_material[0].ambient;
+}
+
+vec4 materialDiffuse(bool back, vec4 vertexColor) {
+  if (fromVertexColor(back, COLOR_MATERIAL_DIFFUSE)) return vertexColor;
+  return back ? u_material[1].diffuse : u_material[0].diffuse;
+}
+
+float materialShininess(bool back) {
+  return back ? u_material[1].shininess : u_material[0].shininess;
+}
+
+// a_cm * a_cl, d_cm * d_cl, s_cm * s_cl of light i on a side: the CPU's light product, or, where the
+// vertex color replaces the material's property, the light's own color (the vertex color multiplies
+// the sum over the lights, once: ambientTerm, diffuseTerm, specularTerm).
+vec3 ambientProduct(int i, bool back) {
+  if (fromVertexColor(back, COLOR_MATERIAL_AMBIENT)) return u_lights[i].ambient;
+  return back ? u_material[1].ambient_product[i] : u_material[0].ambient_product[i];
+}
+
+vec3 diffuseProduct(int i, bool back) {
+  if (fromVertexColor(back, COLOR_MATERIAL_DIFFUSE)) return u_lights[i].diffuse;
+  return back ? u_material[1].diffuse_product[i] : u_material[0].diffuse_product[i];
+}
+
+vec3 specularProduct(int i, bool back) {
+  if (fromVertexColor(back, COLOR_MATERIAL_SPECULAR)) return u_lights[i].specular;
+  return back ? u_material[1].specular_product[i] : u_material[0].specular_product[i];
 }
 `;
 

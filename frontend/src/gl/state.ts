@@ -1,0 +1,43 @@
+/**
+ * The fixed-function state as the shaders read it, derived on the CPU in float64, as Mesa derives its
+ * lighting state before drawing (`_mesa_update_lighting`, and the light products and scene color its
+ * fixed-function vertex program reads): what a light's placement alone decides, once per frame, and
+ * each side's scene color and light products, once per object. A software GPU pays for every uniform
+ * a shader reads at every vertex or pixel, so the shaders read these instead of working them out.
+ */
+import { unit, type EyeLight, type MaterialTerms } from '../lighting';
+import type { FilledLightModel, Vec3 } from '../scene';
+import { isDirectional } from './shaders';
+
+/**
+ * A placed light's position as the shaders read it: a positional light's point (x/w, y/w, z/w), a
+ * directional light's L = unit(x, y, z).
+ */
+export function lightPosition(light: EyeLight): Vec3 {
+  const [x, y, z, w] = light.position;
+  return isDirectional(light) ? unit([x, y, z]) : [x / w, y / w, z / w];
+}
+
+/** One side's derived state: e_cm + a_cm * a_cs, and per light slot a_cm * a_cl, d_cm * d_cl, s_cm * s_cl. */
+export interface SideState {
+  sceneColor: Vec3;
+  /** by slot, null where the light is disabled */
+  products: ({ ambient: Vec3; diffuse: Vec3; specular: Vec3 } | null)[];
+}
+
+function product(a: readonly number[], b: readonly number[]): Vec3 {
+  return [(a[0] as number) * (b[0] as number), (a[1] as number) * (b[1] as number), (a[2] as number) * (b[2] as number)];
+}
+
+/** The scene color and light products of a side's material `mat` with the placed lights (`placed[i]`: slot i, or null). */
+export function sideState(mat: MaterialTerms, placed: readonly (EyeLight | null)[], lightModel: FilledLightModel): SideState {
+  const ambient = product(mat.ambient, lightModel.ambient);
+  return {
+    sceneColor: [mat.emission[0] + ambient[0], mat.emission[1] + ambient[1], mat.emission[2] + ambient[2]],
+    products: placed.map((light) => (light === null ? null : {
+      ambient: product(mat.ambient, light.ambient),
+      diffuse: product(mat.diffuse, light.diffuse),
+      specular: product(mat.specular, light.specular),
+    })),
+  };
+}

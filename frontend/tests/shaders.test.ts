@@ -68,7 +68,7 @@ function evaluations(source: string): number {
 const BASE: Variant = {
   shading: 'per-fragment', lighting: true, lights: [{ slot: 0, directional: false, cone: false }], twoSide: false,
   localViewer: false, separateSpecular: false, colorMaterial: [COLOR_MATERIAL.none, COLOR_MATERIAL.none],
-  view: false,
+  normals: 'as_they_are', view: false,
 };
 
 describe('the shaders', () => {
@@ -148,6 +148,8 @@ describe('the shaders', () => {
       { ...scene, lights: scene.lights.map((l, i) => (i === 1 ? { ...l, enabled: true } : l)) },
       { ...scene, lights: [{ ...light0, position: [0, 0, 1, 0] }, ...scene.lights.slice(1)] },
       { ...scene, lights: [{ ...light0, spot_cutoff: 30 }, ...scene.lights.slice(1)] },
+      { ...scene, normalize: true },
+      { ...scene, rescale_normal: true },
     ];
     const keys = new Set([base, ...shapes.map((s) => key(s))]);
     expect(keys.size).toBe(shapes.length + 1);
@@ -156,6 +158,8 @@ describe('the shaders', () => {
     const unlit = { ...scene, lighting: false };
     expect(key({ ...unlit, lights: [] })).toBe(key(unlit));
     expect(key({ ...unlit, light_model: { ...scene.light_model, two_side: true } })).toBe(key(unlit));
+    // GL_NORMALIZE wins over GL_RESCALE_NORMAL
+    expect(key({ ...scene, normalize: true, rescale_normal: true })).toBe(key({ ...scene, normalize: true }));
     // one-sided, the back's color material is never read
     expect(key({ ...scene, color_material: { face: 'back', mode: 'diffuse' } })).toBe(base);
   });

@@ -22,7 +22,7 @@ export const COLOR_MATERIAL = {
   none: -1, emission: 0, ambient: 1, diffuse: 2, specular: 3, ambient_and_diffuse: 4,
 } as const satisfies Record<FilledColorMaterial['mode'] | 'none', number>;
 
-/** What happens to the eye normal (`u_normal_mode`): as it is, GL_NORMALIZE or GL_RESCALE_NORMAL. */
+/** What happens to the eye normal (a variant's NORMAL_MODE): as it is, GL_NORMALIZE or GL_RESCALE_NORMAL. */
 export const NORMALS = { as_they_are: 0, normalize: 1, rescale: 2 } as const;
 
 /** `#define PREFIX_KEY value` lines of a table, for the GLSL. */

@@ -51,6 +51,8 @@ function setterFor(gl: WebGL2RenderingContext, type: number, loc: WebGLUniformLo
       return (v) => { count(); gl.uniform1i(loc, v === true || v === 1 ? 1 : 0); };
     case gl.FLOAT_MAT3:
       return (v) => { count(); gl.uniformMatrix3fv(loc, false, f32(v)); };
+    case gl.FLOAT_MAT4x3:
+      return (v) => { count(); gl.uniformMatrix4x3fv(loc, false, f32(v)); };
     case gl.FLOAT_MAT4:
       return (v) => { count(); gl.uniformMatrix4fv(loc, false, f32(v)); };
     default:

@@ -15,7 +15,7 @@ import { AssetLoader, buildMesh, meshKey, type Mesh } from '../meshes/build';
 import type { FilledLightModel, FilledScene, MeshSpec } from '../scene';
 import { SceneError } from '../scene';
 import { compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, viewMatrix } from '../transforms';
-import { ALL_LIGHTS, ALL_TERMS, MAX_LIGHTS, NORMALS, OUTPUT } from './constants';
+import { ALL_LIGHTS, ALL_TERMS, MAX_LIGHTS, OUTPUT } from './constants';
 import { ATTRIBUTES, createGeometry, deleteGeometry, type Geometry } from './geometry';
 import { createProgramInfo, setUniforms, type ProgramInfo, type UniformValue } from './program';
 import { shaderSource, shadingFor, variantFor, variantKey, type Variant } from './shaders';
@@ -268,7 +268,7 @@ export class Renderer {
       const modelview = multiply(viewMatrixNow, compose(obj.transform));
       setUniforms(info, {
         u_object: k + 1,
-        u_modelview: modelview,
+        u_modelview: affineRows(modelview),
         u_normal_matrix: normalMatrix(modelview),
         u_rescale_factor: rescaleFactor(modelview),
         ...materialUniforms('front', materialOfSide(obj.material, 'front'), placed, scene.light_model),
@@ -286,6 +286,18 @@ export class Renderer {
   snapshot(): string {
     return this.canvas.toDataURL('image/png');
   }
+}
+
+/**
+ * Rows 0-2 of an affine modelview as the shaders' mat4x3 (column-major, 3 per column). Every
+ * modelview the scene format can make (gluLookAt, glTranslate, glRotate, glScale) has the last row
+ * exactly (0, 0, 0, 1), so the eye position's w is exactly 1 and is left out.
+ */
+function affineRows(m: Float64Array): number[] {
+  if (m[3] !== 0 || m[7] !== 0 || m[11] !== 0 || m[15] !== 1) {
+    throw new Error(`draw: the modelview's last row is (${String(m[3])}, ${String(m[7])}, ${String(m[11])}, ${String(m[15])}), not (0, 0, 0, 1)`);
+  }
+  return [0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14].map((k) => m[k] as number);
 }
 
 /**
@@ -315,7 +327,6 @@ function sceneUniforms(scene: FilledScene, placed: readonly (EyeLight | null)[])
   const u: Record<string, UniformValue> = {
     u_projection: projectionMatrix(scene),
     u_viewport: [scene.viewport.width, scene.viewport.height],
-    u_normal_mode: scene.normalize ? NORMALS.normalize : scene.rescale_normal ? NORMALS.rescale : NORMALS.as_they_are,
     'u_light_model.ambient': scene.light_model.ambient,
   };
   for (const [i, light] of placed.entries()) {

@@ -7,7 +7,7 @@
  * runs both arms of a branch, so a light slot tested at run time costs as much as a lit one; here a
  * program holds the arithmetic of the enabled lights only. Everything a slider moves (colors,
  * positions, directions, attenuation, cutoffs within the cone, exponents, shininess, transforms) stays
- * a uniform, as does the normalize mode. The image's programs draw every term of every light in
+ * a uniform; the normalize mode, a checkbox, is the variant's. The image's programs draw every term of every light in
  * color; the lab's views (a term, some lights, depth, ids) share programs that read those as
  * uniforms (u_terms, u_light_set, u_output), so choosing a view compiles at most once.
  */
@@ -18,7 +18,7 @@ import { common, version } from './chunks/common';
 import * as eq from './chunks/lighting';
 import { gouraudFragment, gouraudVertex, phongFragment, phongVertex, pixelCenter, windowPosition } from './chunks/main';
 import { lightModelPars, lightsPars, materialPars, outputPars, transformPars, viewPars } from './chunks/pars';
-import { COLOR_MATERIAL, MAX_LIGHTS } from './constants';
+import { COLOR_MATERIAL, MAX_LIGHTS, NORMALS } from './constants';
 
 export type Shading = 'gouraud-smooth' | 'gouraud-flat' | 'per-fragment';
 
@@ -48,6 +48,8 @@ export interface Variant {
   separateSpecular: boolean;
   /** per side (front, back): which material property the vertex color replaces (COLOR_MATERIAL) */
   colorMaterial: readonly [ColorMaterialMode, ColorMaterialMode];
+  /** what happens to the eye normal: as it is, GL_NORMALIZE or GL_RESCALE_NORMAL (NORMALS) */
+  normals: keyof typeof NORMALS;
   /** a view's program (u_terms, u_light_set, u_output read); false: the image's (all of it, in color) */
   view: boolean;
 }
@@ -68,7 +70,7 @@ export function variantKey(v: Variant): string {
   const lights = v.lights.map((l) => `${l.slot}${l.directional ? 'd' : 'p'}${l.cone ? 's' : ''}`).join(',');
   return [v.shading, v.lighting ? 'lit' : 'unlit', lights, v.twoSide ? 'two-side' : 'one-side',
     v.localViewer ? 'local' : 'infinite', v.separateSpecular ? 'separate' : 'single', v.colorMaterial.join('/'),
-    v.view ? 'view' : 'image'].join(' ');
+    v.normals, v.view ? 'view' : 'image'].join(' ');
 }
 
 function flag(b: boolean): string {
@@ -95,6 +97,7 @@ function variantDefines(v: Variant): Record<string, string> {
     COLOR_MATERIAL_BACK: String(back),
     USES_COLOR: flag(front !== COLOR_MATERIAL.none || (v.twoSide && back !== COLOR_MATERIAL.none)),
     ENABLED_LIGHTS: calls,
+    NORMAL_MODE: String(NORMALS[v.normals]),
     VIEW: flag(v.view),
   };
 }
@@ -144,10 +147,12 @@ export function shadingFor(scene: { per_fragment_lighting: boolean; lighting: bo
 export function variantFor(scene: FilledScene, placed: readonly (EyeLight | null)[], shading: Shading,
   view = false): Variant {
   const lm = scene.light_model;
+  // GL_NORMALIZE wins over GL_RESCALE_NORMAL; the normal is not lit with lighting off
+  const normals = !scene.lighting ? 'as_they_are' : scene.normalize ? 'normalize' : scene.rescale_normal ? 'rescale' : 'as_they_are';
   const mode = (side: 'front' | 'back'): ColorMaterialMode => COLOR_MATERIAL[colorMaterialMode(scene.color_material, side) ?? 'none'];
   if (!scene.lighting) {
     return { shading, lighting: false, lights: [], twoSide: false, localViewer: false, separateSpecular: false,
-      colorMaterial: [COLOR_MATERIAL.none, COLOR_MATERIAL.none], view };
+      colorMaterial: [COLOR_MATERIAL.none, COLOR_MATERIAL.none], normals, view };
   }
   const lights: VariantLight[] = [];
   for (const [slot, light] of placed.entries()) {
@@ -157,6 +162,6 @@ export function variantFor(scene: FilledScene, placed: readonly (EyeLight | null
   return {
     shading, lighting: true, lights, twoSide: lm.two_side, localViewer: lm.local_viewer,
     separateSpecular: lm.color_control === 'separate_specular_color',
-    colorMaterial: [mode('front'), lm.two_side ? mode('back') : COLOR_MATERIAL.none], view,
+    colorMaterial: [mode('front'), lm.two_side ? mode('back') : COLOR_MATERIAL.none], normals, view,
   };
 }

@@ -24,11 +24,10 @@ SHADE out vec3 v_back_secondary;
 out vec3 v_window_w;  // for atPixelCenter
 
 void main() {
-  vec4 eye = u_modelview * vec4(a_position, 1.0);
-  gl_Position = u_projection * eye;
+  vec3 P = eyePosition(a_position);
+  gl_Position = u_projection * vec4(P, 1.0);
   v_window_w = windowTimesW(gl_Position);
 #if LIGHTING
-  vec3 P = eye.xyz / eye.w;
   vec3 N = eyeNormal(a_normal);
   LitColor front = lightPoint(P, N, false, a_color);
   v_front_primary = front.primary;
@@ -141,10 +140,10 @@ out vec4 v_color;
 out vec3 v_window_w;  // for atPixelCenter
 
 void main() {
-  vec4 eye = u_modelview * vec4(a_position, 1.0);
-  gl_Position = u_projection * eye;
+  vec3 P = eyePosition(a_position);
+  gl_Position = u_projection * vec4(P, 1.0);
   v_window_w = windowTimesW(gl_Position);
-  v_eye_position = eye.xyz / eye.w;
+  v_eye_position = P;
   v_eye_normal = eyeNormal(a_normal);
 #if USES_COLOR
   v_color = a_color;

@@ -110,21 +110,30 @@ struct LightModel {
 uniform LightModel u_light_model;
 `;
 
-/** The transforms of one object: modelview, normal matrix and the normalize mode. */
+/**
+ * The transforms of one object: the modelview (affine, as every modelview the scene format can
+ * make: its last row is exactly (0, 0, 0, 1), so it is passed as its first three rows and the eye
+ * position needs no division by w), the projection, the normal matrix; the normalize mode is the
+ * variant's (NORMAL_MODE).
+ */
 export const transformPars = /* glsl */ `
-uniform mat4 u_modelview;
+uniform mat4x3 u_modelview;     // rows 0-2 of the modelview (row 3 is (0, 0, 0, 1))
 uniform mat4 u_projection;
 uniform mat3 u_normal_matrix;   // inverse-transpose of the modelview's upper 3x3
-uniform int u_normal_mode;      // 0: as it is, 1: GL_NORMALIZE, 2: GL_RESCALE_NORMAL
-uniform float u_rescale_factor; // 1 / sqrt(m31^2 + m32^2 + m33^2) of the inverse modelview
+uniform float u_rescale_factor; // 1 / sqrt(m31^2 + m32^2 + m33^2) of the inverse modelview (GL_RESCALE_NORMAL)
 
 ${defines('NORMALS', NORMALS)}
+
+// The eye position of an object-space point: M p (w stays 1).
+vec3 eyePosition(vec3 position) {
+  return u_modelview * vec4(position, 1.0);
+}
 
 // n = inverse-transpose(MV) n, then GL_NORMALIZE, GL_RESCALE_NORMAL or neither.
 vec3 eyeNormal(vec3 normal) {
   vec3 n = u_normal_matrix * normal;
-  if (u_normal_mode == NORMALS_NORMALIZE) return unit(n);
-  if (u_normal_mode == NORMALS_RESCALE) return n * u_rescale_factor;
+  if (NORMAL_MODE == NORMALS_NORMALIZE) return unit(n);
+  if (NORMAL_MODE == NORMALS_RESCALE) return n * u_rescale_factor;
   return n;
 }
 `;

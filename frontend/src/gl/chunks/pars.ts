@@ -1,6 +1,8 @@
 /**
  * The uniforms of the fixed-function state, as structs whose fields are the scene format's
- * (lights[i], material, light_model), placed in eye coordinates on the CPU.
+ * (lights[i], material, light_model), placed in eye coordinates on the CPU, with what Mesa derives
+ * from them before drawing (gl/state.ts). Each chunk reads a field where it uses it, never a whole
+ * struct.
  */
 import { COLOR_MATERIAL, defines, NORMALS, OUTPUT, TERMS } from '../constants';
 

@@ -5,7 +5,7 @@
  * each side's scene color and light products, once per object. A software GPU pays for every uniform
  * a shader reads at every vertex or pixel, so the shaders read these instead of working them out.
  */
-import { unit, type EyeLight, type MaterialTerms } from '../lighting';
+import { mul3, rgb, sceneColor, unit, type EyeLight, type MaterialTerms } from '../lighting';
 import type { FilledLightModel, Vec3 } from '../scene';
 import { isDirectional } from './shaders';
 
@@ -25,19 +25,14 @@ export interface SideState {
   products: ({ ambient: Vec3; diffuse: Vec3; specular: Vec3 } | null)[];
 }
 
-function product(a: readonly number[], b: readonly number[]): Vec3 {
-  return [(a[0] as number) * (b[0] as number), (a[1] as number) * (b[1] as number), (a[2] as number) * (b[2] as number)];
-}
-
 /** The scene color and light products of a side's material `mat` with the placed lights (`placed[i]`: slot i, or null). */
 export function sideState(mat: MaterialTerms, placed: readonly (EyeLight | null)[], lightModel: FilledLightModel): SideState {
-  const ambient = product(mat.ambient, lightModel.ambient);
   return {
-    sceneColor: [mat.emission[0] + ambient[0], mat.emission[1] + ambient[1], mat.emission[2] + ambient[2]],
+    sceneColor: sceneColor(mat, lightModel),
     products: placed.map((light) => (light === null ? null : {
-      ambient: product(mat.ambient, light.ambient),
-      diffuse: product(mat.diffuse, light.diffuse),
-      specular: product(mat.specular, light.specular),
+      ambient: mul3(rgb(mat.ambient), rgb(light.ambient)),
+      diffuse: mul3(rgb(mat.diffuse), rgb(light.diffuse)),
+      specular: mul3(rgb(mat.specular), rgb(light.specular)),
     })),
   };
 }

@@ -64,7 +64,7 @@ function add3(a: Vec3, b: Vec3): Vec3 {
   return [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
 }
 
-function mul3(a: Vec3, b: Vec3): Vec3 {
+export function mul3(a: Vec3, b: Vec3): Vec3 {
   return [a[0] * b[0], a[1] * b[1], a[2] * b[2]];
 }
 
@@ -72,7 +72,7 @@ function scale3(k: number, a: Vec3): Vec3 {
   return [k * a[0], k * a[1], k * a[2]];
 }
 
-function rgb(c: RGBA): Vec3 {
+export function rgb(c: RGBA): Vec3 {
   return [c[0], c[1], c[2]];
 }
 

@@ -579,9 +579,35 @@ def outputs() -> dict[Path, str]:
     }
 
 
+# How far a float of a written file may be from the one generated now and still be fresh. numpy's
+# transcendental functions and its matrix inverse take CPU-specific SIMD paths (AVX-512 machines use
+# other kernels for `power` than AVX2 ones), so the same code gives values a few units in the last
+# place apart on different machines; any change to what the vectors say moves them by far more.
+FRESH_REL_TOL = 1e-12
+
+
+def _same(written: Any, now: Any) -> bool:
+    """The same JSON value, floats within FRESH_REL_TOL of each other."""
+    if isinstance(written, float) and isinstance(now, float):
+        return math.isclose(written, now, rel_tol=FRESH_REL_TOL, abs_tol=0.0)
+    if isinstance(written, dict) and isinstance(now, dict):
+        return written.keys() == now.keys() and all(_same(written[k], now[k]) for k in written)
+    if isinstance(written, list) and isinstance(now, list):
+        return len(written) == len(now) and all(_same(a, b) for a, b in zip(written, now, strict=True))
+    return type(written) is type(now) and written == now
+
+
 def stale_files() -> list[Path]:
-    return [path for path, text in outputs().items()
-            if not path.exists() or path.read_text(encoding="utf-8") != text]
+    """The files missing or saying something other than what would be generated now."""
+    stale = []
+    for path, text in outputs().items():
+        if not path.exists():
+            stale.append(path)
+            continue
+        written = path.read_text(encoding="utf-8")
+        if written != text and not (path.suffix == ".json" and _same(json.loads(written), json.loads(text))):
+            stale.append(path)
+    return stale
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -27,3 +27,12 @@ def test_every_bad_scene_is_bad_and_every_good_scene_is_good() -> None:
     gen = _gen_vectors()
     assert len(gen.bad_scene_vectors()) == len(gen.BAD_SCENES)
     assert len(gen.default_vectors()) == len(gen.GOOD_SCENES)
+
+
+def test_freshness_allows_last_place_differences_only() -> None:
+    gen = _gen_vectors()
+    assert gen._same({"a": [0.1 + 0.2, 1]}, {"a": [0.3, 1]})  # 1 unit in the last place apart
+    assert not gen._same({"a": [0.3, 1]}, {"a": [0.3000001, 1]})
+    assert not gen._same({"a": [0.3, 1]}, {"a": [0.3, 1.0]})  # an int is not a float
+    assert not gen._same({"a": 1}, {"a": 1, "b": 2})
+    assert not gen._same([1.0, 2.0], [1.0])

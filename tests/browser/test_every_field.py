@@ -9,6 +9,7 @@ the ortho camera) are reached through the page too, by its kind menus.
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import pytest
@@ -137,6 +138,18 @@ def same(a: Any, b: Any) -> bool:
     return bool(a == b)
 
 
+def settled_value(lab: LabPage, path: str, target: Any, timeout_s: float = 5.0) -> Any:
+    """The scene's value at `path` once it is `target`, or after `timeout_s`: some controls apply on
+    `change` (an inline mesh's array box when it is left), which a loaded machine may run after the
+    test's next read."""
+    deadline = time.monotonic() + timeout_s
+    got = value_at(lab, path)
+    while not same(got, target) and time.monotonic() < deadline:
+        time.sleep(0.05)
+        got = value_at(lab, path)
+    return got
+
+
 def test_the_schema_has_every_kind_of_leaf() -> None:
     leaves = leaf_patterns()
     assert len(leaves) >= 82
@@ -160,7 +173,7 @@ def test_every_leaf_field_can_be_set_from_the_page(rich: LabPage) -> None:
         path = concrete(pattern)
         target = new_value(pattern, value_at(lab, path))
         set_through_page(lab, path, target)
-        got = value_at(lab, path)
+        got = settled_value(lab, path, target)
         assert same(got, target), f"{pattern}: set {target!r} through the page, the scene has {got!r}"
         done.append(pattern)
 

@@ -256,7 +256,9 @@ export class Renderer {
     const lights = view.lights ?? ALL_LIGHTS;
     // all of the equation in color, as the image: the image's program (it tests none of them)
     const isView = terms !== ALL_TERMS || lights !== ALL_LIGHTS || output !== OUTPUT.color;
-    const info = this.program(variantFor(scene, placed, this.shading(scene, view.lighting ?? 'scene'), isView));
+    const variant = variantFor(scene, placed, this.shading(scene, view.lighting ?? 'scene'), isView);
+    const info = this.program(variant);
+    const twoSided = variant.lighting && variant.twoSide;
     gl.useProgram(info.program);
     setUniforms(info, { ...sceneUniforms(scene, placed), u_terms: terms, u_light_set: lights, u_output: output });
 
@@ -272,7 +274,8 @@ export class Renderer {
         u_normal_matrix: normalMatrix(modelview),
         u_rescale_factor: rescaleFactor(modelview),
         ...materialUniforms('front', materialOfSide(obj.material, 'front'), placed, scene.light_model),
-        ...materialUniforms('back', materialOfSide(obj.material, 'back'), placed, scene.light_model),
+        // the back side is read only by two-sided lighting's programs
+        ...(twoSided ? materialUniforms('back', materialOfSide(obj.material, 'back'), placed, scene.light_model) : {}),
       });
       gl.bindVertexArray(geometry.vao);
       if (!geometry.hasColors) gl.vertexAttrib4f(ATTRIBUTES.a_color, ...obj.color);
@@ -354,7 +357,6 @@ function materialUniforms(side: Side, m: MaterialTerms, placed: readonly (EyeLig
     [`${slot}.emission`]: m.emission,
     [`${slot}.ambient`]: m.ambient,
     [`${slot}.diffuse`]: m.diffuse,
-    [`${slot}.specular`]: m.specular,
     [`${slot}.shininess`]: m.shininess,
     [`${slot}.scene_color`]: state.sceneColor,
   };

@@ -9,7 +9,7 @@ import { COLOR_MATERIAL, defines, NORMALS, OUTPUT, TERMS } from '../constants';
 /**
  * GL_LIGHT0..7: u_lights[i] is scene.lights[i]; only the enabled ones are set, and read (the variant's).
  * What the light's placement alone decides is set up on the CPU once per frame (gl/state.ts
- * `lightState`), as Mesa keeps it in its light state: a positional light's point, a directional
+ * `lightPosition`), as Mesa keeps it in its light state: a positional light's point, a directional
  * light's unit L.
  */
 export const lightsPars = /* glsl */ `
@@ -32,16 +32,15 @@ uniform Light u_lights[MAX_LIGHTS];
  * The two sides' materials (back overrides merged in on the CPU) and glColorMaterial. Besides the
  * material itself each side has what Mesa's fixed-function vertex program reads instead of it, set up
  * on the CPU per object (gl/state.ts `sideState`): the scene color e_cm + a_cm * a_cs and, for each
- * light, the light products a_cm * a_cl, d_cm * d_cl, s_cm * s_cl. A software GPU such as SwiftShader
- * pays for every uniform it reads at every point (each read is bounds-checked), and the products
- * halve what the equation reads.
+ * light, the light products a_cm * a_cl, d_cm * d_cl, s_cm * s_cl (so s_cm itself is never read). A
+ * software GPU such as SwiftShader pays for every uniform it reads at every point (each read is
+ * bounds-checked), and the products spare the equation the material's colors at every point.
  */
 export const materialPars = /* glsl */ `
 struct Material {
   vec4 emission;   // e_cm
   vec4 ambient;    // a_cm
   vec4 diffuse;    // d_cm (its alpha is the lit alpha)
-  vec4 specular;   // s_cm
   float shininess; // s
   vec3 scene_color;                    // e_cm + a_cm * a_cs
   vec3 ambient_product[MAX_LIGHTS];    // a_cm * a_cl of each light
@@ -61,7 +60,7 @@ bool fromVertexColor(bool back, int property) {
     && (property == COLOR_MATERIAL_AMBIENT || property == COLOR_MATERIAL_DIFFUSE));
 }
 
-// e_cm, a_cm, d_cm, s_cm of a side, or the vertex color where glColorMaterial puts it. Each field is
+// e_cm, a_cm, d_cm of a side, or the vertex color where glColorMaterial puts it. Each field is
 // read where it is used: a copy of the whole uniform struct would load every field.
 vec4 materialEmission(bool back, vec4 vertexColor) {
   if (fromVertexColor(back, COLOR_MATERIAL_EMISSION)) return vertexColor;

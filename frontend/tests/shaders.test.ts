@@ -2,7 +2,8 @@ import { describe, expect, it } from 'vitest';
 import * as mirror from '../src/lighting';
 import * as chunks from '../src/gl/chunks/lighting';
 import { COLOR_MATERIAL } from '../src/gl/constants';
-import { shaderSource, shadingFor, SHADINGS, variantFor, variantKey, type Variant } from '../src/gl/shaders';
+import { layoutOf } from '../src/gl/feedback';
+import { feedbackSources, shaderSource, shadesOnce, shadingFor, SHADINGS, variantFor, variantKey, type Variant } from '../src/gl/shaders';
 import { parseScene, type FilledScene } from '../src/scene';
 import { placeLight, type EyeLight } from '../src/lighting';
 
@@ -191,6 +192,59 @@ describe('the shaders', () => {
         }
       }
     }
+  });
+
+  it('name every output of the vertex stage, as it declares it, for the vertices shaded once', () => {
+    /** `[flat] out TYPE NAME` and `[flat] in TYPE NAME` declarations of a source, as compiled */
+    const declared = (source: string, word: 'out' | 'in'): string[] => [...active(source)
+      .replace(/^SHADE /gm, `${/^#define SHADE (\w+)$/m.exec(source)?.[1] ?? 'SHADE'} `)
+      .matchAll(new RegExp(`^(flat |smooth )?${word} (vec[34]) (v_\\w+);`, 'gm'))]
+      .map((m) => `${m[1] === 'flat ' ? 'flat ' : ''}${String(m[2])} ${String(m[3])}`);
+    const variants: Variant[] = [];
+    for (const shading of SHADINGS) {
+      for (const lighting of [true, false]) {
+        for (const twoSide of [false, true]) {
+          for (const separateSpecular of [false, true]) {
+            for (const colorMaterial of [[COLOR_MATERIAL.none, COLOR_MATERIAL.none], [COLOR_MATERIAL.diffuse, COLOR_MATERIAL.none],
+              [COLOR_MATERIAL.none, COLOR_MATERIAL.ambient]] as const) {
+              variants.push({ ...BASE, shading, lighting, twoSide, separateSpecular, colorMaterial });
+            }
+          }
+        }
+      }
+    }
+    for (const variant of variants) {
+      const source = shaderSource(variant);
+      const listed = source.varyings.map((v) => `${v.flat ? 'flat ' : ''}${v.type} ${v.name}`);
+      expect(declared(source.vertex, 'out'), variantKey(variant)).toEqual(listed);
+      expect(declared(source.fragment, 'in').sort(), variantKey(variant)).toEqual([...listed].sort());
+      // the pass-on stage hands the fragment stage the same varyings, from its attributes
+      const { draw, shade } = feedbackSources(source);
+      expect(draw.fragment).toBe(source.fragment);
+      expect(shade.vertex).toBe(source.vertex);
+      expect(declared(draw.vertex, 'out')).toEqual(listed);
+      const layout = layoutOf(source.varyings);
+      expect(layout.captured).toEqual(['gl_Position', ...source.varyings.map((v) => v.name)]);
+      for (const a of layout.attributes) expect(draw.vertex).toMatch(new RegExp(`^in vec${String(a.size)} ${a.name};$`, 'm'));
+    }
+    // lit per vertex: shaded once; per fragment or unlit, drawn directly
+    expect(variants.filter(shadesOnce).map((v) => [v.shading, v.lighting]))
+      .toEqual(variants.filter((v) => v.shading !== 'per-fragment' && v.lighting).map((v) => [v.shading, v.lighting]));
+    expect(shadesOnce({ ...BASE, shading: 'gouraud-flat' })).toBe(true);
+    expect(shadesOnce(BASE)).toBe(false);
+  });
+
+  it('lay the shaded vertices out interleaved, gl_Position first', () => {
+    const layout = layoutOf(shaderSource({ ...BASE, shading: 'gouraud-smooth', twoSide: true, separateSpecular: true }).varyings);
+    expect(layout.attributes).toEqual([
+      { name: 'a_clip', size: 4, offset: 0 },
+      { name: 'a_front_primary', size: 4, offset: 16 },
+      { name: 'a_front_secondary', size: 3, offset: 32 },
+      { name: 'a_back_primary', size: 4, offset: 44 },
+      { name: 'a_back_secondary', size: 3, offset: 60 },
+      { name: 'a_window_w', size: 3, offset: 72 },
+    ]);
+    expect(layout.stride).toBe(84);
   });
 
   it('refuse light slots out of order', () => {

@@ -12,6 +12,10 @@ export const ATTRIBUTES = { a_position: 0, a_normal: 1, a_color: 2 } as const;
 export interface Geometry {
   vao: WebGLVertexArrayObject;
   buffers: WebGLBuffer[];
+  /** the uint32 indices (also bound by the vertex arrays that draw from shaded vertices, gl/feedback.ts) */
+  indexBuffer: WebGLBuffer;
+  /** what else goes with the geometry when it is deleted (those vertex arrays) */
+  release: (() => void)[];
   indexCount: number;
   hasColors: boolean;
   vertexCount: number;
@@ -40,15 +44,17 @@ export function createGeometry(gl: WebGL2RenderingContext, mesh: Mesh, stats: Re
   attribute(ATTRIBUTES.a_normal, mesh.normals, 3);
   if (mesh.colors !== null) attribute(ATTRIBUTES.a_color, mesh.colors, 4);
   else gl.disableVertexAttribArray(ATTRIBUTES.a_color); // the object's color, set per draw as a constant attribute
-  buffers.push(upload(gl, gl.ELEMENT_ARRAY_BUFFER, mesh.indices, stats));
+  const indexBuffer = upload(gl, gl.ELEMENT_ARRAY_BUFFER, mesh.indices, stats);
+  buffers.push(indexBuffer);
   gl.bindVertexArray(null);
   return {
-    vao, buffers, indexCount: mesh.indices.length, hasColors: mesh.colors !== null,
+    vao, buffers, indexBuffer, release: [], indexCount: mesh.indices.length, hasColors: mesh.colors !== null,
     vertexCount: vertexCount(mesh), triangleCount: triangleCount(mesh),
   };
 }
 
 export function deleteGeometry(gl: WebGL2RenderingContext, g: Geometry): void {
+  for (const release of g.release) release();
   gl.deleteVertexArray(g.vao);
   for (const b of g.buffers) gl.deleteBuffer(b);
 }

@@ -60,15 +60,19 @@ function setterFor(gl: WebGL2RenderingContext, type: number, loc: WebGLUniformLo
   }
 }
 
-/** Compile and link a program (counted in `stats`), attributes at fixed locations, and find its uniforms. */
+/**
+ * Compile and link a program (counted in `stats`), attributes at fixed locations, and find its uniforms.
+ * `captured`: the vertex outputs transform feedback writes, interleaved in this order.
+ */
 export function createProgramInfo(gl: WebGL2RenderingContext, vertex: string, fragment: string,
-  attributeLocations: Record<string, number>, stats: RenderStats): ProgramInfo {
+  attributeLocations: Record<string, number>, stats: RenderStats, captured: readonly string[] = []): ProgramInfo {
   const vs = compile(gl, gl.VERTEX_SHADER, vertex, stats);
   const fs = compile(gl, gl.FRAGMENT_SHADER, fragment, stats);
   const program = gl.createProgram();
   gl.attachShader(program, vs);
   gl.attachShader(program, fs);
   for (const [name, loc] of Object.entries(attributeLocations)) gl.bindAttribLocation(program, loc, name);
+  if (captured.length > 0) gl.transformFeedbackVaryings(program, captured, gl.INTERLEAVED_ATTRIBS);
   gl.linkProgram(program);
   stats.programLinks++;
   gl.deleteShader(vs);

@@ -2,7 +2,9 @@
  * The WebGL2 renderer: a scene is data, and drawing it is a function of it. Geometry is uploaded
  * once per distinct mesh and programs are compiled once per variant (gl/shaders.ts: the lights enabled
  * and the state that shapes the equation) and kept; drawing a frame sets uniforms
- * and issues one draw call per visible object, in array order (painter's order without the depth test).
+ * and issues one draw call per visible object, in array order (painter's order without the depth test),
+ * after a pass that lights the object's vertices once where the equation is evaluated per vertex
+ * (gl/feedback.ts).
  *
  * Per frame, on the CPU in float64: the view and projection matrices, each light placed in eye
  * coordinates by the modelview of its frame, each object's modelview, normal matrix and rescale
@@ -16,9 +18,10 @@ import type { FilledLightModel, FilledScene, MeshSpec } from '../scene';
 import { SceneError } from '../scene';
 import { compose, multiply, normalMatrix, projectionMatrix, rescaleFactor, viewMatrix } from '../transforms';
 import { ALL_LIGHTS, ALL_TERMS, MAX_LIGHTS, OUTPUT } from './constants';
+import { layoutOf, passOnLocations, VertexFeedback, type Layout } from './feedback';
 import { ATTRIBUTES, createGeometry, deleteGeometry, type Geometry } from './geometry';
 import { createProgramInfo, setUniforms, type ProgramInfo, type UniformValue } from './program';
-import { shaderSource, shadingFor, variantFor, variantKey, type Variant } from './shaders';
+import { feedbackSources, shaderSource, shadesOnce, shadingFor, variantFor, variantKey, type Variant } from './shaders';
 import { lightPosition, sideState } from './state';
 import { newStats, type RenderStats } from './stats';
 
@@ -56,6 +59,16 @@ export interface View {
   output?: keyof typeof OUTPUT;
 }
 
+/**
+ * A variant's programs. Where its vertices are shaded once (shaders.ts `shadesOnce`), `shade` lights
+ * each vertex into the feedback buffer, laid out as `layout`, and `draw` rasterizes the triangles
+ * from it (gl/feedback.ts); otherwise `draw` is the variant's program, drawn from the mesh directly.
+ */
+interface VariantPrograms {
+  draw: ProgramInfo;
+  shaded: { shade: ProgramInfo; layout: Layout } | null;
+}
+
 export class WebGLUnavailable extends Error {
   override name = 'WebGLUnavailable';
 }
@@ -75,11 +88,13 @@ export class Renderer {
   readonly gl: WebGL2RenderingContext;
   readonly stats: RenderStats = newStats();
   /** by variantKey: each variant is compiled once, the first time a frame needs it */
-  private readonly programs = new Map<string, ProgramInfo>();
+  private readonly programs = new Map<string, VariantPrograms>();
   private readonly geometry = new Map<string, Geometry>();
   /** meshes kept whatever the image needs (`keepMeshesOf`) */
   private kept = new Set<string>();
   private readonly assets: AssetLoader;
+  /** where each object's vertices are shaded, once per frame */
+  private readonly feedback: VertexFeedback;
   /** the offscreen framebuffer the views are drawn into (never the canvas's) */
   private offscreen: { fbo: WebGLFramebuffer; color: WebGLRenderbuffer; depth: WebGLRenderbuffer; width: number; height: number } | null = null;
 
@@ -88,17 +103,27 @@ export class Renderer {
     if (gl === null) throw new WebGLUnavailable('this browser gives no WebGL2 context');
     this.gl = gl;
     this.assets = assets;
+    this.feedback = new VertexFeedback(gl, this.stats);
   }
 
-  private program(variant: Variant): ProgramInfo {
+  private program(variant: Variant): VariantPrograms {
     const key = variantKey(variant);
-    let info = this.programs.get(key);
-    if (info === undefined) {
-      const { vertex, fragment } = shaderSource(variant);
-      info = createProgramInfo(this.gl, vertex, fragment, ATTRIBUTES, this.stats);
-      this.programs.set(key, info);
+    let programs = this.programs.get(key);
+    if (programs === undefined) {
+      const source = shaderSource(variant);
+      if (shadesOnce(variant)) {
+        const { shade, draw } = feedbackSources(source);
+        const layout = layoutOf(source.varyings);
+        programs = {
+          draw: createProgramInfo(this.gl, draw.vertex, draw.fragment, passOnLocations(layout), this.stats),
+          shaded: { shade: createProgramInfo(this.gl, shade.vertex, shade.fragment, ATTRIBUTES, this.stats, layout.captured), layout },
+        };
+      } else {
+        programs = { draw: createProgramInfo(this.gl, source.vertex, source.fragment, ATTRIBUTES, this.stats), shaded: null };
+      }
+      this.programs.set(key, programs);
     }
-    return info;
+    return programs;
   }
 
   /**
@@ -257,10 +282,13 @@ export class Renderer {
     // all of the equation in color, as the image: the image's program (it tests none of them)
     const isView = terms !== ALL_TERMS || lights !== ALL_LIGHTS || output !== OUTPUT.color;
     const variant = variantFor(scene, placed, this.shading(scene, view.lighting ?? 'scene'), isView);
-    const info = this.program(variant);
+    const { draw, shaded } = this.program(variant);
     const twoSided = variant.lighting && variant.twoSide;
-    gl.useProgram(info.program);
-    setUniforms(info, { ...sceneUniforms(scene, placed), u_terms: terms, u_light_set: lights, u_output: output });
+    const frameUniforms = { ...sceneUniforms(scene, placed), u_terms: terms, u_light_set: lights, u_output: output };
+    for (const info of shaded === null ? [draw] : [shaded.shade, draw]) {
+      gl.useProgram(info.program);
+      setUniforms(info, frameUniforms);
+    }
 
     for (const [k, obj] of scene.objects.entries()) {
       if (!obj.visible) continue;
@@ -268,7 +296,7 @@ export class Renderer {
       if (geometry === undefined) throw new Error('draw: the scene is not prepared');
       if (geometry.indexCount === 0) continue;
       const modelview = multiply(viewMatrixNow, compose(obj.transform));
-      setUniforms(info, {
+      const objectUniforms = {
         u_object: k + 1,
         u_modelview: affineRows(modelview),
         u_normal_matrix: normalMatrix(modelview),
@@ -276,9 +304,20 @@ export class Renderer {
         ...materialUniforms('front', materialOfSide(obj.material, 'front'), placed, scene.light_model),
         // the back side is read only by two-sided lighting's programs
         ...(twoSided ? materialUniforms('back', materialOfSide(obj.material, 'back'), placed, scene.light_model) : {}),
-      });
-      gl.bindVertexArray(geometry.vao);
+      };
       if (!geometry.hasColors) gl.vertexAttrib4f(ATTRIBUTES.a_color, ...obj.color);
+      if (shaded !== null) {
+        // each vertex shaded once, then the triangles drawn from the shaded vertices (gl/feedback.ts)
+        gl.useProgram(shaded.shade.program);
+        setUniforms(shaded.shade, objectUniforms);
+        this.feedback.shade(geometry, shaded.layout);
+        gl.useProgram(draw.program);
+        setUniforms(draw, objectUniforms);
+        this.feedback.bindShaded(geometry, shaded.layout);
+      } else {
+        setUniforms(draw, objectUniforms);
+        gl.bindVertexArray(geometry.vao);
+      }
       gl.drawElements(gl.TRIANGLES, geometry.indexCount, gl.UNSIGNED_INT, 0);
       this.stats.drawCalls++;
     }

@@ -54,9 +54,19 @@ export interface Variant {
   view: boolean;
 }
 
+/** One output of a variant's vertex stage besides gl_Position: what the fragment stage reads. */
+export interface Varying {
+  name: string;
+  type: 'vec3' | 'vec4';
+  /** flat: the provoking vertex's value for the whole triangle (glShadeModel(GL_FLAT)'s colors) */
+  flat: boolean;
+}
+
 export interface ShaderSource {
   vertex: string;
   fragment: string;
+  /** the vertex stage's outputs besides gl_Position, in the order `vertex` declares them */
+  varyings: readonly Varying[];
 }
 
 /** The lighting equation's chunks, in dependency order. */
@@ -110,17 +120,58 @@ function assemble(defines: Record<string, string>, chunks: readonly string[]): s
 /** The vertex and fragment shader of a variant. */
 export function shaderSource(variant: Variant): ShaderSource {
   const shape = variantDefines(variant);
+  const smooth: Varying = { name: 'v_window_w', type: 'vec3', flat: false };
   if (variant.shading === 'per-fragment') {
     return {
       vertex: assemble(shape, [transformPars, windowPosition, phongVertex]),
       fragment: assemble(shape, [...EQUATION, outputPars, pixelCenter, phongFragment]),
+      varyings: [
+        { name: 'v_eye_position', type: 'vec3', flat: false },
+        { name: 'v_eye_normal', type: 'vec3', flat: false },
+        ...(shape.USES_COLOR === '1' ? [{ name: 'v_color', type: 'vec4', flat: false } as const] : []),
+        smooth,
+      ],
     };
   }
-  const smooth = variant.shading === 'gouraud-smooth';
-  const defines = { ...shape, SHADE: smooth ? 'smooth' : 'flat', SMOOTH: smooth ? '1' : '0' };
+  const flat = variant.shading === 'gouraud-flat';
+  const defines = { ...shape, SHADE: flat ? 'flat' : 'smooth', SMOOTH: flat ? '0' : '1' };
+  const separate = shape.SEPARATE_SPECULAR === '1';
+  const colors = (side: 'front' | 'back'): Varying[] => [
+    { name: `v_${side}_primary`, type: 'vec4', flat },
+    ...(separate ? [{ name: `v_${side}_secondary`, type: 'vec3', flat } as const] : []),
+  ];
   return {
     vertex: assemble(defines, [transformPars, windowPosition, ...EQUATION, gouraudVertex]),
     fragment: assemble(defines, [outputPars, pixelCenter, gouraudFragment]),
+    varyings: [...colors('front'), ...(shape.TWO_SIDE === '1' ? colors('back') : []), smooth],
+  };
+}
+
+/**
+ * Whether a variant's vertices are shaded once into a buffer before its triangles are drawn
+ * (gl/feedback.ts): where the vertex stage evaluates the lighting equation. Per fragment, the
+ * vertex stage only transforms; capturing and reading back its outputs costs more than shading a
+ * vertex again (measured: no faster at 16k or 100k triangles), so it is drawn directly.
+ */
+export function shadesOnce(variant: Variant): boolean {
+  return variant.shading !== 'per-fragment' && variant.lighting;
+}
+
+/**
+ * The programs that light each vertex once (gl/feedback.ts). `shade`: the variant's vertex stage,
+ * its outputs captured by transform feedback (rasterization discarded, so its fragment stage never
+ * runs). `draw`: the variant's fragment stage behind a vertex stage that only passes on what was
+ * captured, per vertex of the mesh (`a_clip` for gl_Position, `a_<name>` for each varying).
+ */
+export function feedbackSources(source: ShaderSource): { shade: ShaderSource; draw: ShaderSource } {
+  const ins = source.varyings.map((v) => `in ${v.type} a_${v.name.slice(2)};`);
+  const outs = source.varyings.map((v) => `${v.flat ? 'flat ' : ''}out ${v.type} ${v.name};`);
+  const copies = source.varyings.map((v) => `  ${v.name} = a_${v.name.slice(2)};`);
+  const passOn = [version, 'in vec4 a_clip;', ...ins, ...outs, 'void main() {', '  gl_Position = a_clip;', ...copies, '}'].join('\n');
+  const discarded = [version, 'precision highp float;', 'out vec4 fragColor;', 'void main() { fragColor = vec4(0.0); }'].join('\n');
+  return {
+    shade: { vertex: source.vertex, fragment: discarded, varyings: source.varyings },
+    draw: { vertex: passOn, fragment: source.fragment, varyings: source.varyings },
   };
 }
 

@@ -145,4 +145,6 @@ def set_through_page(lab: LabPage, path: str, value: Any) -> None:
     if details.get_attribute("open") is None:
         details.locator("summary").click()
     box.fill("" if value is None else json.dumps(value))
+    # marked, so that a failure can tell whether the page replaced the box before it was left
+    box.evaluate("el => { el.dataset.typedByTest = '1'; }")
     box.press("Tab")

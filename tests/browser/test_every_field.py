@@ -150,6 +150,18 @@ def settled_value(lab: LabPage, path: str, target: Any, timeout_s: float = 5.0) 
     return got
 
 
+def control_state(lab: LabPage, path: str) -> dict[str, Any]:
+    """What the page shows at `path`'s control, for a failure's message: its value, its message,
+    whether it is the box the test typed into (an array box is marked) or a new one, and the focus."""
+    return dict(lab.page.evaluate("""(path) => {
+        const el = document.querySelector(`[data-path="${path}"]:not([type=range])`);
+        const line = el?.closest('.ctl');
+        return { found: el !== null, value: el?.value ?? null, typedInto: el?.dataset.typedByTest === '1',
+                 open: el?.closest('details')?.open ?? null, message: line?.querySelector('.msg')?.textContent ?? null,
+                 focus: document.activeElement?.getAttribute('data-path') ?? document.activeElement?.tagName ?? null };
+    }""", path))
+
+
 def test_the_schema_has_every_kind_of_leaf() -> None:
     leaves = leaf_patterns()
     assert len(leaves) >= 82
@@ -174,7 +186,8 @@ def test_every_leaf_field_can_be_set_from_the_page(rich: LabPage) -> None:
         target = new_value(pattern, value_at(lab, path))
         set_through_page(lab, path, target)
         got = settled_value(lab, path, target)
-        assert same(got, target), f"{pattern}: set {target!r} through the page, the scene has {got!r}"
+        assert same(got, target), (f"{pattern}: set {target!r} through the page, the scene has {got!r}; "
+                                   f"the page: {control_state(lab, path)}")
         done.append(pattern)
 
     # the ortho camera's box: switch the projection with its menu, then set its fields

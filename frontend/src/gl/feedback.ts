@@ -9,7 +9,7 @@
  * `feedbackSources`). The values are the same float32s either way, so the pixels are too.
  */
 import type { Geometry } from './geometry';
-import type { Varying } from './shaders';
+import { passOnAttribute, type Varying } from './shaders';
 import type { RenderStats } from './stats';
 
 /** Where each captured value lies in a vertex of the feedback buffer (interleaved float32). */
@@ -27,7 +27,7 @@ export interface Layout {
 export function layoutOf(varyings: readonly Varying[]): Layout {
   const attributes: { name: string; size: number; offset: number }[] = [];
   let offset = 0;
-  for (const [name, size] of [['a_clip', 4] as const, ...varyings.map((v) => [`a_${v.name.slice(2)}`, v.type === 'vec4' ? 4 : 3] as const)]) {
+  for (const [name, size] of [['a_clip', 4] as const, ...varyings.map((v) => [passOnAttribute(v), v.type === 'vec4' ? 4 : 3] as const)]) {
     attributes.push({ name, size, offset });
     offset += size * 4;
   }

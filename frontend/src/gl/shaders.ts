@@ -120,7 +120,7 @@ function assemble(defines: Record<string, string>, chunks: readonly string[]): s
 /** The vertex and fragment shader of a variant. */
 export function shaderSource(variant: Variant): ShaderSource {
   const shape = variantDefines(variant);
-  const smooth: Varying = { name: 'v_window_w', type: 'vec3', flat: false };
+  const windowW: Varying = { name: 'v_window_w', type: 'vec3', flat: false };
   if (variant.shading === 'per-fragment') {
     return {
       vertex: assemble(shape, [transformPars, windowPosition, phongVertex]),
@@ -129,7 +129,7 @@ export function shaderSource(variant: Variant): ShaderSource {
         { name: 'v_eye_position', type: 'vec3', flat: false },
         { name: 'v_eye_normal', type: 'vec3', flat: false },
         ...(shape.USES_COLOR === '1' ? [{ name: 'v_color', type: 'vec4', flat: false } as const] : []),
-        smooth,
+        windowW,
       ],
     };
   }
@@ -143,7 +143,7 @@ export function shaderSource(variant: Variant): ShaderSource {
   return {
     vertex: assemble(defines, [transformPars, windowPosition, ...EQUATION, gouraudVertex]),
     fragment: assemble(defines, [outputPars, pixelCenter, gouraudFragment]),
-    varyings: [...colors('front'), ...(shape.TWO_SIDE === '1' ? colors('back') : []), smooth],
+    varyings: [...colors('front'), ...(shape.TWO_SIDE === '1' ? colors('back') : []), windowW],
   };
 }
 
@@ -157,6 +157,11 @@ export function shadesOnce(variant: Variant): boolean {
   return variant.shading !== 'per-fragment' && variant.lighting;
 }
 
+/** The pass-on stage's attribute that brings back a captured varying: v_front_primary's is a_front_primary. */
+export function passOnAttribute(varying: Varying): string {
+  return `a_${varying.name.replace(/^v_/, '')}`;
+}
+
 /**
  * The programs that light each vertex once (gl/feedback.ts). `shade`: the variant's vertex stage,
  * its outputs captured by transform feedback (rasterization discarded, so its fragment stage never
@@ -164,9 +169,9 @@ export function shadesOnce(variant: Variant): boolean {
  * captured, per vertex of the mesh (`a_clip` for gl_Position, `a_<name>` for each varying).
  */
 export function feedbackSources(source: ShaderSource): { shade: ShaderSource; draw: ShaderSource } {
-  const ins = source.varyings.map((v) => `in ${v.type} a_${v.name.slice(2)};`);
+  const ins = source.varyings.map((v) => `in ${v.type} ${passOnAttribute(v)};`);
   const outs = source.varyings.map((v) => `${v.flat ? 'flat ' : ''}out ${v.type} ${v.name};`);
-  const copies = source.varyings.map((v) => `  ${v.name} = a_${v.name.slice(2)};`);
+  const copies = source.varyings.map((v) => `  ${v.name} = ${passOnAttribute(v)};`);
   const passOn = [version, 'in vec4 a_clip;', ...ins, ...outs, 'void main() {', '  gl_Position = a_clip;', ...copies, '}'].join('\n');
   const discarded = [version, 'precision highp float;', 'out vec4 fragColor;', 'void main() { fragColor = vec4(0.0); }'].join('\n');
   return {

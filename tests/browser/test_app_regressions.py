@@ -208,6 +208,34 @@ def test_typed_triangles_can_grow_a_vertex_at_a_time(lab: LabPage) -> None:
     assert len(lab.page.locator("#gl-call").inner_text()) < 200, "the call bar names the mesh, not its numbers"
 
 
+def test_typing_as_the_arrays_open_replaces_them(lab: LabPage) -> None:
+    """A box typed into at once as "Edit the arrays" opens gets what was typed, not the arrays with
+    it added after them. The disclosure's `toggle` event comes a task after the click that opens it;
+    a loaded machine (twice in CI) let a test select the still empty box and type in between, and the
+    arrays written out at `toggle` put the caret after themselves, so the typing was appended and
+    refused as JSON. Here the same order is forced: click, select, a task for `toggle`, type."""
+    lab.open()
+    lab.load({**SCENE, "objects": [{"mesh": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]],
+                                             "normals": [[0, 0, 1]] * 3, "indices": [[0, 1, 2]]}}]})
+    select_object(lab, 0)
+    typed = "[[0,0,0],[2,0,0],[0,2,0]]"
+    lab.page.evaluate("""async (typed) => {
+        const box = document.querySelector('textarea[data-path="objects.0.mesh.positions"]');
+        box.closest('details').querySelector('summary').click();
+        box.focus();
+        box.select();
+        await new Promise((resolve) => { setTimeout(resolve, 0); });  // the toggle event's task
+        document.execCommand('insertText', false, typed);
+    }""", typed)
+    positions = lab.page.locator('textarea[data-path="objects.0.mesh.positions"]')
+    assert positions.input_value() == typed
+    positions.press("Tab")
+    wait_for(lab, "s.objects[0].mesh.positions[1][0] === 2")
+    assert lab.page.locator('.ctl[data-field="objects.0.mesh.positions"] .msg').is_hidden()
+    # the boxes not typed into were written out when it opened
+    assert lab.page.locator('textarea[data-path="objects.0.mesh.indices"]').input_value() == "[[0,1,2]]"
+
+
 def focused(lab: LabPage) -> str:
     return str(lab.page.evaluate("() => { const e = document.activeElement;"
                                  " return e.dataset.key || e.dataset.path || e.id || e.tagName; }"))

@@ -108,19 +108,21 @@ function inlineMeshEditor(form: Form, path: Path): HTMLElement {
     pointable(editor, line, at);
     return { field, at, input, line, report: message.report };
   });
-  const details = h('details', { class: 'inline-arrays' },
-    h('summary', {}, `Edit the arrays (${mesh.positions.length.toLocaleString('en')} vertices, `
-      + `${mesh.indices.length.toLocaleString('en')} triangles${mesh.colors !== null ? ', with colors' : ''})`),
-    ...boxes.map((b) => b.line));
+  const summary = h('summary', {}, `Edit the arrays (${mesh.positions.length.toLocaleString('en')} vertices, `
+    + `${mesh.indices.length.toLocaleString('en')} triangles${mesh.colors !== null ? ', with colors' : ''})`);
+  const details = h('details', { class: 'inline-arrays' }, summary, ...boxes.map((b) => b.line));
   /** typed into since the arrays were last written out */
   const dirty = new Set<string>();
-  /** Write the arrays out (while open); `keepTyped`: leave alone a box typed into since. */
-  const write = (scene: FilledScene, keepTyped: boolean): void => {
-    if (!details.open) return;
+  /**
+   * Write the arrays out (while open, or `opening`); `keepTyped`: leave alone a box typed into since,
+   * or being typed into (it has the focus).
+   */
+  const write = (scene: FilledScene, keepTyped: boolean, opening = false): void => {
+    if (!details.open && !opening) return;
     const m = getAt(scene, path) as InlineMesh | undefined;
     if (m === undefined || !('positions' in m)) return;
     for (const b of boxes) {
-      if (keepTyped && dirty.has(b.field)) continue;
+      if (keepTyped && (dirty.has(b.field) || b.input === document.activeElement)) continue;
       const v = m[b.field];
       b.input.value = v === null ? '' : JSON.stringify(v);
       if (!keepTyped) b.report(null);  // opening the box does not take back a message about what is typed
@@ -128,7 +130,13 @@ function inlineMeshEditor(form: Form, path: Path): HTMLElement {
     }
   };
   for (const b of boxes) b.input.addEventListener('input', () => { dirty.add(b.field); });
-  details.addEventListener('toggle', () => { write(editor.scene(), true); });  // (the event comes late: after typing, maybe)
+  // Written out as the disclosure opens: its summary's click (mouse, Enter or Space) comes before it
+  // opens, so a box has its arrays before it can be typed into. `toggle` comes later, maybe after
+  // typing has begun (a box written then would put the caret after its arrays, and what is typed
+  // would be added to them), so it writes only the boxes not being typed into (another way of
+  // opening it: a script's details.open).
+  summary.addEventListener('click', () => { if (!details.open) write(editor.scene(), true, true); });
+  details.addEventListener('toggle', () => { write(editor.scene(), true); });
   const apply = (): void => {
     // a box not typed into holds what the scene has (it may not even be written out yet)
     const now = getAt(editor.scene(), path) as InlineMesh;

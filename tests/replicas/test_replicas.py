@@ -252,7 +252,9 @@ def test_a_replica_killed_under_load_loses_no_answered_write(lab: Topology) -> N
 
     What may fail, and why: only a request that replica 1 had already taken when it died (at most one per
     client, as each has one request at a time). A read it had taken is tried again on the survivor by the
-    balancer (`retry-on empty-response`); a write is not (it may have been committed), so the client gets
+    balancer (`retry-on empty-response`), unless its answer had begun: the balancer has passed part of the
+    body on, so it cannot start again, and the client sees the body cut short (seen in CI: a preset list
+    cut 0.02 s before the kill returned). A write is not tried again (it may have been committed), so the client gets
     a 502 for it, or (seen most often) its connection closed with no answer, which HTTP lets a client read as
     "try again if you know it is safe". Every request that starts after the kill connects to the survivor
     (a refused connection is retried elsewhere, and the dead replica is taken out at once): it succeeds.
@@ -285,10 +287,14 @@ def test_a_replica_killed_under_load_loses_no_answered_write(lab: Topology) -> N
                + "; ".join(f"{o.method} {o.status} at {o.started - killed_at:+.2f} s {o.detail[:80]}" for o in failed))
     assert len(failed) <= len(threads), summary
     for outcome in failed:
-        # In flight at the kill: started before it was complete, and a write (reads are retried).
+        # In flight at the kill: started before it was complete; a write, or a read whose answer it cut off
+        # (a read it had not begun answering is retried)
         assert outcome.started <= killed_done and outcome.ended >= killed_at, summary
-        assert outcome.method in ("POST", "PATCH"), summary
-        assert outcome.status in (None, 502, 503, 504), summary
+        if outcome.method == "GET":
+            assert outcome.status is None and "without sending complete message body" in outcome.detail, summary
+        else:
+            assert outcome.method in ("POST", "PATCH"), summary
+            assert outcome.status in (None, 502, 503, 504), summary
     assert sum(1 for o in after if o.method == "GET") > 20, summary
     assert sum(1 for o in after if o.method != "GET") > 5, summary
     assert lab.servers()[victim.name].startswith("DOWN"), lab.servers()

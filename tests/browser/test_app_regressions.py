@@ -183,10 +183,13 @@ def test_undo_while_typing_in_a_text_box_shows_the_undone_text(lab: LabPage) -> 
     wait_for(lab, "s.title === 'Regressions!'")
 
 
+ONE_TRIANGLE: dict[str, Any] = {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "normals": [[0, 0, 1]] * 3,
+                                "indices": [[0, 1, 2]]}
+
+
 def test_typed_triangles_can_grow_a_vertex_at_a_time(lab: LabPage) -> None:
     lab.open()
-    lab.load({**SCENE, "objects": [{"mesh": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]],
-                                             "normals": [[0, 0, 1]] * 3, "indices": [[0, 1, 2]]}}]})
+    lab.load({**SCENE, "objects": [{"mesh": ONE_TRIANGLE}]})
     select_object(lab, 0)
     lab.page.locator("details.inline-arrays > summary").click()
     positions = lab.page.locator('textarea[data-path="objects.0.mesh.positions"]')
@@ -215,8 +218,7 @@ def test_typing_as_the_arrays_open_replaces_them(lab: LabPage) -> None:
     arrays written out at `toggle` put the caret after themselves, so the typing was appended and
     refused as JSON. Here the same order is forced: click, select, a task for `toggle`, type."""
     lab.open()
-    lab.load({**SCENE, "objects": [{"mesh": {"positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]],
-                                             "normals": [[0, 0, 1]] * 3, "indices": [[0, 1, 2]]}}]})
+    lab.load({**SCENE, "objects": [{"mesh": ONE_TRIANGLE}]})
     select_object(lab, 0)
     typed = "[[0,0,0],[2,0,0],[0,2,0]]"
     lab.page.evaluate("""async (typed) => {

@@ -47,8 +47,6 @@ export class VertexFeedback {
   private readonly buffer: WebGLBuffer;
   /** bytes the buffer holds: grown to the largest object shaded so far, never shrunk */
   private capacity = 0;
-  /** per geometry and layout: the vertex array that reads the buffer with the geometry's indices */
-  private readonly arrays = new WeakMap<Geometry, Map<string, WebGLVertexArrayObject>>();
 
   constructor(private readonly gl: WebGL2RenderingContext, private readonly stats: RenderStats) {
     this.feedback = gl.createTransformFeedback();
@@ -86,15 +84,13 @@ export class VertexFeedback {
     this.stats.drawCalls++;
   }
 
-  /** Bind the vertex array that draws `geometry`'s triangles from the vertices `shade` wrote. */
+  /**
+   * Bind the vertex array that draws `geometry`'s triangles from the vertices `shade` wrote: made
+   * once per geometry and layout, kept (and deleted) with the geometry.
+   */
   bindShaded(geometry: Geometry, layout: Layout): void {
     const gl = this.gl;
-    let byLayout = this.arrays.get(geometry);
-    if (byLayout === undefined) {
-      byLayout = new Map();
-      this.arrays.set(geometry, byLayout);
-    }
-    let vao = byLayout.get(layout.key);
+    let vao = geometry.shadedArrays.get(layout.key);
     if (vao === undefined) {
       vao = gl.createVertexArray();
       gl.bindVertexArray(vao);
@@ -105,8 +101,7 @@ export class VertexFeedback {
       }
       gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, geometry.indexBuffer);
       gl.bindBuffer(gl.ARRAY_BUFFER, null);
-      byLayout.set(layout.key, vao);
-      geometry.release.push(() => { gl.deleteVertexArray(vao as WebGLVertexArrayObject); });
+      geometry.shadedArrays.set(layout.key, vao);
     }
     gl.bindVertexArray(vao);
   }

@@ -14,8 +14,8 @@ export interface Geometry {
   buffers: WebGLBuffer[];
   /** the uint32 indices (also bound by the vertex arrays that draw from shaded vertices, gl/feedback.ts) */
   indexBuffer: WebGLBuffer;
-  /** what else goes with the geometry when it is deleted (those vertex arrays) */
-  release: (() => void)[];
+  /** by feedback layout key: the vertex arrays that draw these indices from shaded vertices (gl/feedback.ts) */
+  shadedArrays: Map<string, WebGLVertexArrayObject>;
   indexCount: number;
   hasColors: boolean;
   vertexCount: number;
@@ -48,13 +48,13 @@ export function createGeometry(gl: WebGL2RenderingContext, mesh: Mesh, stats: Re
   buffers.push(indexBuffer);
   gl.bindVertexArray(null);
   return {
-    vao, buffers, indexBuffer, release: [], indexCount: mesh.indices.length, hasColors: mesh.colors !== null,
+    vao, buffers, indexBuffer, shadedArrays: new Map(), indexCount: mesh.indices.length, hasColors: mesh.colors !== null,
     vertexCount: vertexCount(mesh), triangleCount: triangleCount(mesh),
   };
 }
 
 export function deleteGeometry(gl: WebGL2RenderingContext, g: Geometry): void {
-  for (const release of g.release) release();
+  for (const vao of g.shadedArrays.values()) gl.deleteVertexArray(vao);
   gl.deleteVertexArray(g.vao);
   for (const b of g.buffers) gl.deleteBuffer(b);
 }
